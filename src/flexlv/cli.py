@@ -1,0 +1,202 @@
+"""The ``flexlv`` command.
+
+Every sub-command reads the vehicle (the paper's by default), runs the
+numerics of the package and prints a table (or CSV / JSON for scripts) or
+writes figures.  Errors in the user's input print one line and exit with
+status 2; ``--help`` documents every option.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from .errors import FlexlvError
+
+__all__ = ["main", "build_parser"]
+
+FORMATS = ("table", "csv", "json")
+
+
+def _vehicle(args):
+    from .vehicle import Vehicle, paper_vehicle
+    return Vehicle.from_toml(args.vehicle) if args.vehicle else paper_vehicle()
+
+
+def _parse_keep(text: str | None):
+    """``56`` (every part) or ``core=56,booster1=10``."""
+    if text is None:
+        return None
+    text = text.strip()
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    out = {}
+    for item in text.split(","):
+        name, sep, val = item.partition("=")
+        if not sep:
+            raise FlexlvError(f"--keep {text!r}: give a count (56) or part=count pairs (core=56,booster1=10)")
+        try:
+            out[name.strip()] = int(val)
+        except ValueError:
+            raise FlexlvError(f"--keep: count for part {name.strip()!r} must be an integer, got {val!r}") from None
+    return out
+
+
+def _methods(text: str) -> list[str]:
+    from .cms.reduce import ALL_METHODS
+    if text == "all":
+        return list(ALL_METHODS)
+    ms = [m.strip() for m in text.split(",") if m.strip()]
+    for m in ms:
+        if m not in ALL_METHODS:
+            raise FlexlvError(f"unknown method {m!r}; use one of {', '.join(ALL_METHODS)} or all")
+    return ms
+
+
+def _add_vehicle(p):
+    p.add_argument("--vehicle", metavar="FILE", help="vehicle TOML file (default: the paper's vehicle)")
+
+
+def _add_format(p):
+    p.add_argument("--format", default="table", choices=FORMATS, help="output format (default: table)")
+
+
+def _write_text(path: Path, text: str) -> None:
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    except OSError as exc:
+        raise FlexlvError(f"cannot write {path}: {exc.strerror or exc}; choose a writable --out") from None
+
+
+# ----------------------------------------------------------------- commands
+def cmd_modes(args) -> int:
+    from .comparison import compare_frequencies
+    from .tables import csv_text, format_table
+    vehicle = _vehicle(args)
+    methods = _methods(args.method)
+    keep = _parse_keep(args.keep)
+    if args.n < 1:
+        raise FlexlvError(f"-n must be a positive number of modes, got {args.n}")
+    from .cms.reduce import build_model
+    models = {m: build_model(vehicle, m, keep=keep if m != "fem" else None) for m in set(methods) | {"fem"}}
+    cmp = compare_frequencies(vehicle, methods, args.n, models=models)
+    if args.format == "json":
+        items = [{"method": m, "frequencies_hz": [float(x) for x in cmp.natural_freq[m]],
+                  "dofs": int(cmp.dofs[m])} for m in methods]
+        print(json.dumps(items[0] if len(items) == 1 else items, indent=2))
+        return 0
+    headers = ["mode"]
+    cols = []
+    for m in methods:
+        headers.append(f"{m} (Hz)")
+        cols.append(cmp.natural_freq[m])
+        if m != "fem":
+            headers.append(f"{m} ratio")
+            cols.append(cmp.ratio(m))
+    rows = [[k + 1] + [float(c[k]) for c in cols] for k in range(args.n)]
+    if args.format == "csv":
+        sys.stdout.write(csv_text(headers, rows))
+        return 0
+    sizes = ", ".join(f"{m} {cmp.dofs[m]}" for m in methods)
+    print(f"Natural frequencies of {vehicle.name} (DoFs: {sizes}); ratio = omega'/omega_0 against the FEM")
+    print(format_table(headers, rows, digits=8))
+    return 0
+
+
+def cmd_convergence(args) -> int:
+    from .comparison import convergence_study
+    from .tables import csv_text, format_table
+    study = convergence_study(_vehicle(args), n_modes=args.n)
+    if args.format == "json":
+        print(json.dumps({"n_modes": study.n_modes, "rows": study.rows}, indent=2))
+        return 0
+    headers = ["method", "retained per part", "dofs", "max rel error", "median rel error"]
+    rows = [[r["method"], " ".join(f"{k}={v}" for k, v in r["retained"].items()), r["dofs"],
+             r["max_rel_error"], r["median_rel_error"]] for r in study.rows]
+    if args.format == "csv":
+        sys.stdout.write(csv_text(headers, rows))
+    else:
+        print(f"Frequency error over the first {study.n_modes} elastic modes against retained modes")
+        print(format_table(headers, rows, digits=3))
+    return 0
+
+
+def cmd_plot(args) -> int:
+    from . import plots
+    vehicle = _vehicle(args)
+    out = Path(args.out) if args.out else Path(f"{args.figure}.png")
+    if args.figure == "frequency-ratio":
+        from .comparison import compare_frequencies
+        fig = plots.frequency_ratio_figure(compare_frequencies(vehicle, n_modes=args.n))
+    elif args.figure == "convergence":
+        from .comparison import convergence_study
+        fig = plots.convergence_figure(convergence_study(vehicle, n_modes=args.n))
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        plots.save(fig, out)
+    except OSError as exc:
+        raise FlexlvError(f"cannot write {out}: {exc.strerror or exc}; choose a writable --out") from None
+    print(f"wrote {out}")
+    return 0
+
+
+# ------------------------------------------------------------------ parser
+def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
+    parser = argparse.ArgumentParser(
+        prog="flexlv",
+        description="Dynamic modelling and control of a flexible strap-on launch vehicle "
+                    "(FEM, component mode synthesis, python-control plants, ascent response).",
+    )
+    parser.add_argument("--version", action="version", version=f"flexlv {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    p = sub.add_parser("modes", help="natural frequencies of the FEM and the reduced models (Table 1)",
+                       description="Print the first N natural frequencies (Hz) of a model; with several "
+                                   "methods also the ratio omega'/omega_0 to the FEM.")
+    _add_vehicle(p)
+    p.add_argument("--method", default="fem",
+                   help="fem, free-interface, fixed-interface, double-compatible, a comma list, or all "
+                        "(default: fem)")
+    p.add_argument("-n", type=int, default=30, help="number of modes (default: 30)")
+    p.add_argument("--keep", help="retained modes: one count for every part or part=count pairs "
+                                  "(default: the vehicle file's, the paper's 56/10/10)")
+    _add_format(p)
+    p.set_defaults(func=cmd_modes)
+
+    p = sub.add_parser("convergence", help="frequency error of each method against retained modes")
+    _add_vehicle(p)
+    p.add_argument("-n", type=int, default=30, help="elastic modes compared (default: 30)")
+    _add_format(p)
+    p.set_defaults(func=cmd_convergence)
+
+    p = sub.add_parser("plot", help="write a figure as PNG")
+    p.add_argument("figure", choices=("frequency-ratio", "convergence"), help="which figure")
+    _add_vehicle(p)
+    p.add_argument("-n", type=int, default=30, help="modes compared (default: 30)")
+    p.add_argument("--out", metavar="FILE", help="PNG path (default: ./<figure>.png)")
+    p.set_defaults(func=cmd_plot)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except FlexlvError as exc:
+        print(f"flexlv: error: {exc}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # e.g. `flexlv modes | head`
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,247 @@
+"""What every synthesis method shares: retained-mode choice, component modes,
+residual flexibility, and the reduced-model type."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from ..errors import FlexlvError
+from ..fem.assembly import PartsFE
+from ..fem.component import BeamComponent
+from ..model import DENSE_LIMIT, StructuralModel, omega2_scale
+
+__all__ = ["ReducedModel", "resolve_retained", "ComponentModes", "component_free_modes",
+           "fixed_interface_modes", "residual_flexibility", "METHODS", "RIGID_TOL_PART"]
+
+#: Method names accepted by :func:`flexlv.reduce` and ``flexlv modes --method``.
+METHODS = ("free-interface", "fixed-interface", "double-compatible")
+#: Relative rigid-mode tolerance of the part eigenproblems (as RIGID_TOL).
+RIGID_TOL_PART = 1e-12
+
+
+class ReducedModel(StructuralModel):
+    """A structural model built by component mode synthesis.
+
+    Same interface as the FE model (``M``, ``K``, ``recovery``,
+    ``modal_analysis``, ``frequencies``, ``engine_loads``...), plus what was kept.
+    """
+
+    @property
+    def retained_modes(self) -> dict[str, int]:
+        """Component modes kept per part."""
+        return dict(self.details["retained_modes"])
+
+    @property
+    def B(self) -> np.ndarray:
+        """Input matrix B-bar of Eq. (25) for the engines' thrust components (unit forces)."""
+        return self.engine_loads()[0]
+
+
+def resolve_retained(parts: PartsFE, keep, cutoff_hz, method: str) -> dict[str, int | float]:
+    """Per-part retained-mode request: an int count, or a float cut-off (Hz) marked negative-free.
+
+    Returns a mapping part -> int count, or part -> ("cutoff", f_hz).
+    """
+    v = parts.vehicle
+    names = v.part_names
+    out: dict = {}
+    if keep is not None and cutoff_hz is not None:
+        raise FlexlvError("give either keep (mode counts) or cutoff_hz (frequency cut-off), not both")
+    if cutoff_hz is not None:
+        cut = cutoff_hz if isinstance(cutoff_hz, Mapping) else {n: cutoff_hz for n in names}
+        for n, f in cut.items():
+            v.part(n)
+            if isinstance(f, bool) or not isinstance(f, (int, float)) or not f > 0:
+                raise FlexlvError(f"cutoff_hz for part {n!r} must be a positive frequency in Hz, got {f!r}")
+        for n in names:
+            if n not in cut:
+                raise FlexlvError(f"cutoff_hz gives no cut-off for part {n!r}; give one for every part")
+            out[n] = ("cutoff", float(cut[n]))
+        return out
+    if keep is None:
+        counts = {p.name: (p.retained_modes if p.retained_modes is not None else p.n_dofs // 3) for p in v.parts}
+    elif isinstance(keep, Mapping):
+        counts = {p.name: (p.retained_modes if p.retained_modes is not None else p.n_dofs // 3) for p in v.parts}
+        for n, k in keep.items():
+            v.part(n)  # unknown part -> error listing valid ones
+            counts[n] = k
+    else:
+        counts = {n: keep for n in names}
+    for n, k in counts.items():
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)):
+            raise FlexlvError(f"retained modes for part {n!r} must be an integer count, got {k!r}")
+        if k < 1:
+            raise FlexlvError(f"retained modes for part {n!r} is {k}; keep at least 1 mode "
+                              f"(at least the part's 3 rigid modes for the free-interface methods)")
+        n_dofs = v.part(n).n_dofs
+        if k > n_dofs:
+            raise FlexlvError(f"cannot keep {k} modes of part {n!r}: it has only {n_dofs} DoFs; keep at most {n_dofs}")
+        out[n] = int(k)
+    return out
+
+
+@dataclass(frozen=True)
+class ComponentModes:
+    """Retained modes of one component, mass-normalised.
+
+    Attributes
+    ----------
+    lam : ndarray
+        Eigenvalues omega^2 ((rad/s)^2) of the retained modes.
+    shapes : ndarray, shape (n_dofs, n_kept)
+    n_rigid : int
+    deleted_lam, deleted_shapes : ndarray or None
+        All deleted modes, when the dense route computed them.
+    """
+
+    lam: np.ndarray
+    shapes: np.ndarray
+    n_rigid: int
+    deleted_lam: np.ndarray | None = None
+    deleted_shapes: np.ndarray | None = None
+
+
+def _count_for(request, lam_all: np.ndarray | None, part_name: str, what: str) -> int:
+    if isinstance(request, tuple):
+        f = np.sqrt(np.maximum(lam_all, 0.0)) / (2 * np.pi)
+        k = int(np.sum(f <= request[1]))
+        if k == 0:
+            raise FlexlvError(f"cut-off {request[1]:g} Hz keeps no {what} mode of part {part_name!r}; raise it")
+        return k
+    return int(request)
+
+
+def _rigid_shapes(comp: BeamComponent) -> np.ndarray:
+    """Mass-normalised axial, transverse and rotation (about the part's centre) shapes."""
+    z = comp.node_z
+    zc = comp.part.z_bottom_m + 0.5 * comp.part.length_m
+    r = np.zeros((comp.n_dofs, 3))
+    w = 3 * np.arange(z.size)
+    r[w + 1, 0] = 1.0
+    r[w, 1] = 1.0
+    r[w, 2] = z - zc
+    r[w + 2, 2] = 1.0
+    return r / np.sqrt(np.einsum("ij,ij->j", r, comp.M @ r))
+
+
+def component_free_modes(comp: BeamComponent, request) -> ComponentModes:
+    """Free-free modes of a part: all of them (dense) or the lowest few (sparse).
+
+    The three rigid modes are returned as the exact axial, transverse and
+    rotation shapes (the eigen-solver's rigid block is an arbitrary basis of
+    the same null space).
+    """
+    n = comp.n_dofs
+    if n <= DENSE_LIMIT:
+        lam, vec = sla.eigh(comp.K.toarray(), comp.M.toarray())
+        k = _count_for(request, lam, comp.part.name, "free-free")
+    else:
+        if isinstance(request, tuple):
+            raise FlexlvError(f"part {comp.part.name!r} has {n} DoFs: give a mode count, not a cut-off, "
+                              f"for parts larger than {DENSE_LIMIT} DoFs")
+        k = int(request)
+        from ..model import _sparse_lowest_modes
+        lam, vec = _sparse_lowest_modes(comp.K, comp.M, k)
+    n_rigid = int(np.sum(lam < RIGID_TOL_PART * omega2_scale(comp.K, comp.M)))
+    lam = lam.copy()
+    vec = vec.copy()
+    if n_rigid == 3:
+        vec[:, :3] = _rigid_shapes(comp)
+    lam[:n_rigid] = 0.0
+    if n <= DENSE_LIMIT:
+        return ComponentModes(lam[:k], vec[:, :k], min(n_rigid, k), lam[k:], vec[:, k:])
+    return ComponentModes(lam[:k], vec[:, :k], min(n_rigid, k))
+
+
+def residual_flexibility(comp: BeamComponent, modes: ComponentModes, dof_idx: np.ndarray) -> np.ndarray:
+    """Residual flexibility of the deleted modes at the given DoFs: Psi_d = Phi_d Lambda_d^-1 Phi_d^T B_f.
+
+    Dense route: exactly the paper's formula from all deleted modes.  Sparse
+    route (large parts): the elastic flexibility by an inertia-relief static
+    solve minus the retained elastic modes' part, never forming all modes.
+
+    Returns
+    -------
+    ndarray, shape (n_dofs, len(dof_idx))
+    """
+    name = comp.part.name
+    if modes.n_rigid < 3:
+        raise FlexlvError(
+            f"part {name!r}: the residual flexibility needs its 3 rigid modes among the retained ones "
+            f"(kept {modes.lam.size}); keep at least 3 modes"
+        )
+    if modes.deleted_lam is not None:
+        if modes.deleted_lam.size == 0:
+            return np.zeros((comp.n_dofs, dof_idx.size))
+        Phi_d = modes.deleted_shapes
+        return Phi_d @ (Phi_d[dof_idx, :].T / modes.deleted_lam[:, None])
+    # inertia relief: load minus its rigid-body part, solve with one node clamped
+    n = comp.n_dofs
+    F = np.zeros((n, dof_idx.size))
+    F[dof_idx, np.arange(dof_idx.size)] = 1.0
+    Phi_r = modes.shapes[:, :3]
+    PF = F - comp.M @ (Phi_r @ (Phi_r.T @ F))
+    free = np.arange(3, n)  # clamp node 0 (w, u, theta): statically determinate
+    Kff = sp.csc_matrix(comp.K[free][:, free])
+    x = np.zeros_like(F)
+    x[free] = spla.splu(Kff).solve(PF[free])
+    x -= Phi_r @ (Phi_r.T @ (comp.M @ x))
+    Phi_e = modes.shapes[:, 3:]
+    lam_e = modes.lam[3:]
+    return x - Phi_e @ (Phi_e[dof_idx, :].T / lam_e[:, None])
+
+
+def fixed_interface_modes(comp: BeamComponent, boundary: np.ndarray, request) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Craig-Bampton component modes: fixed-interface normal modes and constraint modes.
+
+    Returns
+    -------
+    internal : ndarray of int
+        Local indices of the internal DoFs.
+    lam : ndarray
+        omega^2 of the kept fixed-interface modes.
+    Phi : ndarray, shape (n_internal, n_kept)
+        Fixed-interface normal modes (mass-normalised on M_ii).
+    Psi : ndarray, shape (n_internal, n_boundary)
+        Constraint modes ``-K_ii^-1 K_ib``.
+    """
+    n = comp.n_dofs
+    internal = np.setdiff1d(np.arange(n), boundary)
+    K = comp.K
+    M = comp.M
+    Kii = K[internal][:, internal]
+    Kib = K[internal][:, boundary]
+    Mii = M[internal][:, internal]
+    name = comp.part.name
+    if isinstance(request, int) and request > internal.size:
+        raise FlexlvError(
+            f"cannot keep {request} fixed-interface modes of part {name!r}: with its {boundary.size} interface "
+            f"DoFs fixed it has {internal.size}; keep at most {internal.size}"
+        )
+    if n <= DENSE_LIMIT:
+        Kd = Kii.toarray()
+        lam, vec = sla.eigh(Kd, Mii.toarray())
+        k = _count_for(request, lam, name, "fixed-interface")
+        lam, vec = lam[:k], vec[:, :k]
+        if lam[0] < RIGID_TOL_PART * omega2_scale(Kii, Mii):
+            raise FlexlvError(
+                f"part {name!r} is not restrained by its interface DoFs (fixed-interface rigid mode): "
+                f"the fixed-interface method needs every part held by its joints"
+            )
+        try:
+            Psi = -sla.solve(Kd, Kib.toarray(), assume_a="pos")
+        except np.linalg.LinAlgError:
+            raise FlexlvError(f"part {name!r}: K_ii is singular, the constraint modes do not exist") from None
+    else:
+        if isinstance(request, tuple):
+            raise FlexlvError(f"part {name!r} is large: give a mode count, not a cut-off")
+        from ..model import _sparse_lowest_modes
+        lam, vec = _sparse_lowest_modes(Kii, Mii, int(request))
+        Psi = -spla.splu(sp.csc_matrix(Kii)).solve(Kib.toarray())
+    return internal, lam, vec, Psi

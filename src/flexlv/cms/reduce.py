@@ -1,0 +1,75 @@
+"""Entry point of the component mode synthesis methods."""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+from ..errors import FlexlvError
+from ..fem.assembly import PartsFE, fem_model
+from ..vehicle import Vehicle
+from .common import METHODS, resolve_retained
+from .double_compatible import double_compatible
+from .fixed_interface import fixed_interface
+from .free_interface import free_interface
+
+__all__ = ["reduce", "build_model", "ALL_METHODS"]
+
+_BUILDERS = {
+    "free-interface": free_interface,
+    "fixed-interface": fixed_interface,
+    "double-compatible": double_compatible,
+}
+#: Every model name: the full FEM and the three reductions.
+ALL_METHODS = ("fem",) + METHODS
+
+
+def reduce(vehicle: Vehicle, method: str = "double-compatible",
+           keep: int | Mapping[str, int] | None = None,
+           cutoff_hz: float | Mapping[str, float] | None = None):
+    """Reduce a vehicle's FE model by component mode synthesis.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    method : {"free-interface", "fixed-interface", "double-compatible"}
+    keep : int or dict, optional
+        Modes kept per part: one count for every part, or ``{part: count}``
+        (parts not named keep their file default).  Default: each part's
+        ``retained_modes`` from the vehicle file (the paper: core 56,
+        boosters 10), else one third of its DoFs.  For the fixed-interface
+        method the count is of fixed-interface normal modes.
+    cutoff_hz : float or dict, optional
+        Instead of counts: keep every component mode up to this frequency (Hz).
+
+    Returns
+    -------
+    ReducedModel
+        Sizes for the paper's defaults: double-compatible 76 (the retained
+        modes), free-interface 68 (76 minus 8 interface constraints),
+        fixed-interface 80 (76 fixed-interface modes plus 4 interface DoFs).
+
+    Examples
+    --------
+    >>> import flexlv
+    >>> dc = flexlv.reduce(flexlv.paper_vehicle(), "double-compatible")
+    >>> dc.n_dofs, dc.retained_modes
+    (76, {'booster1': 10, 'core': 56, 'booster3': 10})
+    """
+    if method not in _BUILDERS:
+        raise FlexlvError(f"unknown reduction method {method!r}; use one of {', '.join(METHODS)}")
+    if not isinstance(vehicle, Vehicle):
+        raise FlexlvError(f"reduce() takes a Vehicle, got {type(vehicle).__name__}")
+    parts = PartsFE(vehicle)
+    retained = resolve_retained(parts, keep, cutoff_hz, method)
+    return _BUILDERS[method](parts, retained)
+
+
+def build_model(vehicle: Vehicle, method: str, keep=None, cutoff_hz=None):
+    """The FE model (``method="fem"``) or a reduced model: one call for every model name."""
+    if method == "fem":
+        if keep is not None or cutoff_hz is not None:
+            raise FlexlvError("retained modes (keep / cutoff_hz) apply to the reduction methods, not to fem")
+        return fem_model(vehicle)
+    if method not in ALL_METHODS:
+        raise FlexlvError(f"unknown method {method!r}; use one of {', '.join(ALL_METHODS)}")
+    return reduce(vehicle, method, keep=keep, cutoff_hz=cutoff_hz)

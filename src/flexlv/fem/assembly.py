@@ -1,0 +1,262 @@
+"""Assembly of the part FE models, joints by exact elimination, load and output maps.
+
+All parts' DoFs stacked in vehicle order form the *part space* (264 DoFs for
+the paper's vehicle).  Every structural model -- the assembled FEM and each
+reduced model -- maps its own coordinates ``q`` into part space through its
+recovery matrix, ``u = R q``; loads and outputs are defined once, in part
+space, by :class:`PartsFE`, and carried to any model through ``R``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..errors import FlexlvError
+from ..vehicle import Vehicle
+from .component import QUANTITIES, BeamComponent
+from .element import COMPONENTS
+
+__all__ = ["PartsFE", "fem_model", "DOF_SUFFIX"]
+
+#: Suffixes of the engine input components.
+DOF_SUFFIX = {"lat": "w", "ax": "u"}
+
+
+def _union_find_groups(n: int, pairs: list[tuple[int, int]]) -> np.ndarray:
+    """Representative (smallest index) of each element's equality group."""
+    parent = np.arange(n)
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for a, b in pairs:
+        ra, rb = find(a), find(b)
+        if ra != rb:
+            parent[max(ra, rb)] = min(ra, rb)
+    return np.array([find(i) for i in range(n)])
+
+
+@dataclass(frozen=True, eq=False)
+class PartsFE:
+    """The FE models of all parts of a vehicle, and the maps shared by every model.
+
+    Attributes
+    ----------
+    vehicle : Vehicle
+    components : tuple of BeamComponent
+        One per part, in vehicle order.
+    offsets : ndarray of int
+        ``offsets[i]`` is the first part-space index of part ``i``.
+    """
+
+    vehicle: Vehicle
+
+    @cached_property
+    def components(self) -> tuple[BeamComponent, ...]:
+        return tuple(BeamComponent(p) for p in self.vehicle.parts)
+
+    @cached_property
+    def offsets(self) -> np.ndarray:
+        return np.concatenate([[0], np.cumsum([c.n_dofs for c in self.components])])
+
+    @property
+    def n_dofs(self) -> int:
+        """Number of part-space DoFs (sum over parts)."""
+        return int(self.offsets[-1])
+
+    @cached_property
+    def M(self) -> sp.csr_array:
+        """Block-diagonal part-space mass matrix (kg)."""
+        return sp.csr_array(sp.block_diag([c.M for c in self.components], format="csr"))
+
+    @cached_property
+    def K(self) -> sp.csr_array:
+        """Block-diagonal part-space stiffness matrix (N/m)."""
+        return sp.csr_array(sp.block_diag([c.K for c in self.components], format="csr"))
+
+    def part_idx(self, name: str) -> int:
+        self.vehicle.part(name)  # raises with the list of valid names
+        return self.vehicle.part_names.index(name)
+
+    def part_slice(self, part_idx: int) -> slice:
+        return slice(int(self.offsets[part_idx]), int(self.offsets[part_idx + 1]))
+
+    def global_idx(self, part: str, node_idx: int, component: str) -> int:
+        """Part-space index of DoF ``component`` of node ``node_idx`` of ``part``."""
+        i = self.part_idx(part)
+        return int(self.offsets[i]) + self.components[i].dof_idx(node_idx, component)
+
+    def dof_labels(self) -> tuple[str, ...]:
+        """Labels ``part:node:component`` of every part-space DoF."""
+        return tuple(f"{c.part.name}:{k}:{comp}" for c in self.components
+                     for k in range(c.part.n_nodes) for comp in COMPONENTS)
+
+    # ------------------------------------------------------------ interfaces
+    @cached_property
+    def joint_pairs(self) -> tuple[tuple[int, int], ...]:
+        """Pairs of part-space DoFs that the joints make equal."""
+        pairs = []
+        for j in self.vehicle.joints:
+            na = self.vehicle.part(j.part_a).node_at(j.z_m)
+            nb = self.vehicle.part(j.part_b).node_at(j.z_m)
+            for comp in j.shared_components:
+                pairs.append((self.global_idx(j.part_a, na, comp), self.global_idx(j.part_b, nb, comp)))
+        return tuple(pairs)
+
+    @cached_property
+    def representative(self) -> np.ndarray:
+        """For each part-space DoF, the smallest DoF index it is joined to."""
+        return _union_find_groups(self.n_dofs, list(self.joint_pairs))
+
+    def interface_dofs(self, part_idx: int) -> np.ndarray:
+        """Local indices of part ``part_idx``'s DoFs that take part in a joint."""
+        sl = self.part_slice(part_idx)
+        joined = np.zeros(self.n_dofs, dtype=bool)
+        for a, b in self.joint_pairs:
+            joined[a] = joined[b] = True
+        return np.flatnonzero(joined[sl])
+
+    def constraint_matrix(self) -> sp.csr_array:
+        """Signed Boolean C with C u = 0 the displacement compatibility.
+
+        One row per independent equality: each joined DoF minus the
+        representative of its group (so a DoF shared by three parts gives two
+        rows, as in Eqs. 16-17 of the paper).
+        """
+        rep = self.representative
+        members = np.flatnonzero(rep != np.arange(self.n_dofs))
+        n_c = members.size
+        rows = np.concatenate([np.arange(n_c), np.arange(n_c)])
+        cols = np.concatenate([members, rep[members]])
+        vals = np.concatenate([np.ones(n_c), -np.ones(n_c)])
+        return sp.csr_array(sp.coo_array((vals, (rows, cols)), shape=(n_c, self.n_dofs)))
+
+    @cached_property
+    def independent_dofs(self) -> np.ndarray:
+        """Part-space indices kept as independent DoFs of the assembled FEM."""
+        return np.flatnonzero(self.representative == np.arange(self.n_dofs))
+
+    def elimination_matrix(self) -> sp.csr_array:
+        """Boolean L (part DoFs x independent DoFs) with u = L x satisfying every joint."""
+        indep = self.independent_dofs
+        col_of = -np.ones(self.n_dofs, dtype=int)
+        col_of[indep] = np.arange(indep.size)
+        cols = col_of[self.representative]
+        return sp.csr_array(sp.coo_array((np.ones(self.n_dofs), (np.arange(self.n_dofs), cols)),
+                                         shape=(self.n_dofs, indep.size)))
+
+    # ------------------------------------------------------ loads and outputs
+    def resolve_station(self, station: str | float) -> tuple[str, float, str]:
+        """(part name, z in m, label) of a named station or a bare z on the main part."""
+        v = self.vehicle
+        if isinstance(station, str):
+            try:
+                z = float(station)
+            except ValueError:
+                s = v.station(station)
+                return s.part, s.z_m, s.name
+            station = z
+        z = float(station)
+        main = v.part(v.main_part)
+        if not main.contains(z):
+            raise FlexlvError(
+                f"station z = {z:g} m is outside the vehicle's main part {main.name!r} "
+                f"[{main.z_bottom_m:g}, {main.z_top_m:g}] m; give a z inside it or a named station "
+                f"({', '.join(s.name for s in v.all_stations())})"
+            )
+        return main.name, z, f"z{z:g}"
+
+    def output_row(self, quantity: str, station: str | float) -> np.ndarray:
+        """Part-space row vector c with ``quantity`` at ``station`` = c @ u."""
+        part, z, _ = self.resolve_station(station)
+        return self._row_on_part(part, z, quantity)
+
+    def engine_loads(self) -> tuple[np.ndarray, tuple[str, ...]]:
+        """Unit-force load matrix of the engines' thrust components.
+
+        Returns
+        -------
+        B : ndarray, shape (n_dofs, 2 * n_engines)
+            Part-space load of a 1 N transverse (``<engine>_lat``) and axial
+            (``<engine>_ax``) force at each engine's station (consistent
+            nodal loads: the transpose of the interpolation).
+        names : tuple of str
+            ``("F1_lat", "F1_ax", "F2_lat", ...)``.
+        """
+        cols, names = [], []
+        for e in self.vehicle.engines:
+            for suffix, q in DOF_SUFFIX.items():
+                cols.append(self._row_on_part(e.part, e.z_m, q))
+                names.append(f"{e.name}_{suffix}")
+        B = np.column_stack(cols) if cols else np.zeros((self.n_dofs, 0))
+        return B, tuple(names)
+
+    def _row_on_part(self, part: str, z_m: float, quantity: str) -> np.ndarray:
+        i = self.part_idx(part)
+        idx, weights = self.components[i].interpolation(z_m, quantity)
+        row = np.zeros(self.n_dofs)
+        row[self.offsets[i] + idx] = weights
+        return row
+
+    def rigid_body_shapes(self) -> np.ndarray:
+        """Part-space rigid-body shapes: axial, transverse, pitch about the mass centre.
+
+        Pitch by a small angle phi moves a point at station z by
+        w = phi (z - z_cg) and rotates every section by theta = phi.
+        """
+        z_cg = self.vehicle.mass_centre_z_m
+        shapes = np.zeros((self.n_dofs, 3))
+        for i, c in enumerate(self.components):
+            off = int(self.offsets[i])
+            z = c.node_z
+            w = off + 3 * np.arange(z.size)
+            shapes[w + 1, 0] = 1.0
+            shapes[w, 1] = 1.0
+            shapes[w, 2] = z - z_cg
+            shapes[w + 2, 2] = 1.0
+        return shapes
+
+
+def fem_model(vehicle: Vehicle):
+    """The assembled finite-element model of a vehicle.
+
+    Joints are applied by exact elimination of the shared DoFs: the model's
+    coordinates are the independent part-space DoFs (256 for the paper's
+    vehicle, from 264), ``M = L^T M_p L`` and ``K = L^T K_p L`` with the
+    Boolean elimination matrix ``L`` as recovery matrix.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+
+    Returns
+    -------
+    StructuralModel
+        With sparse ``M`` and ``K`` (kg, N/m), ``method="fem"``.
+
+    Examples
+    --------
+    >>> import flexlv
+    >>> fem = flexlv.fem_model(flexlv.paper_vehicle())
+    >>> fem.n_dofs, fem.n_rigid
+    (256, 3)
+    >>> round(float(fem.frequencies(4)[3]), 2)
+    6.26
+    """
+    from ..model import StructuralModel
+
+    parts = PartsFE(vehicle)
+    L = parts.elimination_matrix()
+    M = sp.csr_array(L.T @ parts.M @ L)
+    K = sp.csr_array(L.T @ parts.K @ L)
+    labels = tuple(np.array(parts.dof_labels())[parts.independent_dofs])
+    return StructuralModel(M=M, K=K, recovery=L, parts=parts, method="fem",
+                           coordinate_labels=labels,
+                           details={"part_dofs": parts.n_dofs, "eliminated_dofs": parts.n_dofs - L.shape[1]})
