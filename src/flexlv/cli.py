@@ -145,6 +145,107 @@ def cmd_plot(args) -> int:
     return 0
 
 
+def _models(vehicle, methods, keep=None):
+    from .cms.reduce import build_model
+    return {m: build_model(vehicle, m, keep=keep if m != "fem" else None) for m in methods}
+
+
+def _units(input: str, output: str) -> str:
+    from .plant import QUANTITY_UNITS
+    q = output.partition("_")[0]
+    return f"{QUANTITY_UNITS.get(q, '?')}/{'rad' if input == 'delta' else 'N'}"
+
+
+def cmd_bode(args) -> int:
+    from . import plots
+    from .response import compare_frequency_responses, frequency_grid
+    from .tables import csv_text, format_table
+    vehicle = _vehicle(args)
+    methods = _methods(args.methods)
+    if args.damping < 0:
+        raise FlexlvError(f"--damping must be >= 0 (a modal damping ratio), got {args.damping:g}")
+    omega = frequency_grid(args.fmin, args.fmax, args.n_freq)
+    models = _models(vehicle, methods, _parse_keep(args.keep))
+    responses, errors = compare_frequency_responses(models, args.input, args.output, omega,
+                                                    damping=args.damping, hinf=not args.no_hinf)
+    out = Path(args.out)
+    fig = plots.bode_figure(responses, args.input, args.output, errors, args.damping,
+                            _units(args.input, args.output), {m: mdl.n_dofs for m, mdl in models.items()})
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        plots.save(fig, out)
+    except OSError as exc:
+        raise FlexlvError(f"cannot write {out}: {exc.strerror or exc}; choose a writable --out") from None
+    import numpy as np
+    headers = ["frequency_hz"]
+    cols = []
+    for m, r in responses.items():
+        H = np.asarray(r.complex).ravel()
+        headers += [f"{m}_magnitude", f"{m}_phase_deg"]
+        cols += [np.abs(H), np.degrees(np.unwrap(np.angle(H)))]
+    rows = [[float(omega[k] / (2 * np.pi))] + [float(c[k]) for c in cols] for k in range(omega.size)]
+    csv_path = out.with_suffix(".csv")
+    _write_text(csv_path, csv_text(headers, rows))
+    err_headers = ["method", "peak-normalised error", "median rel. |H| error", "H-inf of difference",
+                   "H-inf relative"]
+    err_rows = [[e.method, e.peak_normalised_error, e.median_rel_mag_error,
+                 float("nan") if e.hinf_diff is None else e.hinf_diff,
+                 float("nan") if e.hinf_rel is None else e.hinf_rel] for e in errors]
+    if args.format == "json":
+        print(json.dumps({"input": args.input, "output": args.output, "png": str(out), "csv": str(csv_path),
+                          "errors": [e.__dict__ for e in errors]}, indent=2))
+    else:
+        print(f"FRF {args.input} -> {args.output}, {args.fmin:g}-{args.fmax:g} Hz, {omega.size} frequencies, "
+              f"modal damping {args.damping:g}, flexible plants; errors against the FEM:")
+        print("  peak-normalised error = max|H - H0| / max|H0| over the band; "
+              "H-inf = ||G - G0||_inf over all frequencies (slycot)")
+        print(format_table(err_headers, err_rows, digits=3))
+        print(f"wrote {out} and {csv_path}")
+    return 0
+
+
+def cmd_poles(args) -> int:
+    import numpy as np
+    from .plant import modal_plant
+    from .tables import csv_text, format_table
+    vehicle = _vehicle(args)
+    model = _models(vehicle, [args.method], _parse_keep(args.keep))[args.method]
+    if args.damping < 0:
+        raise FlexlvError(f"--damping must be >= 0 (a modal damping ratio), got {args.damping:g}")
+    mp = modal_plant(model, inputs=args.inputs.split(",") if args.inputs else None,
+                     outputs=args.outputs.split(",") if args.outputs else None,
+                     damping=args.damping, rigid_body=not args.flexible)
+    n = min(args.n, mp.n_modes) if args.n else mp.n_modes
+    wn, c = mp.freq_rad[:n], mp.damp[:n]
+    disc = np.sqrt((wn**2 - (c / 2) ** 2).astype(complex))
+    poles = -c / 2 + 1j * disc
+    zeta = mp.damping_ratio[:n]
+    dc = mp.dc_gain()
+    if args.format == "json":
+        print(json.dumps({
+            "method": args.method, "dofs": model.n_dofs, "rigid_body": not args.flexible,
+            "modes": [{"label": mp.mode_labels[k], "natural_freq_hz": float(wn[k] / (2 * np.pi)),
+                       "damping_ratio": None if np.isnan(zeta[k]) else float(zeta[k]),
+                       "pole": [float(poles[k].real), float(poles[k].imag)]} for k in range(n)],
+            "dc_gain": {"inputs": list(mp.input_names), "outputs": list(mp.output_names),
+                        "matrix": dc.tolist(), "note": "static gain of the elastic modes"},
+        }, indent=2))
+        return 0
+    headers = ["mode", "label", "natural freq (Hz)", "damping ratio", "pole real (1/s)", "pole imag (rad/s)"]
+    rows = [[k + 1, mp.mode_labels[k], float(wn[k] / (2 * np.pi)), float(zeta[k]), float(poles[k].real),
+             float(poles[k].imag)] for k in range(n)]
+    if args.format == "csv":
+        sys.stdout.write(csv_text(headers, rows))
+        return 0
+    kind = "flexible plant (rigid modes removed, Eq. 32)" if args.flexible else "free-flying plant"
+    print(f"Poles of the {args.method} {kind}: each row is the pair -zeta*wn +/- j*wn*sqrt(1-zeta^2)")
+    print(format_table(headers, rows, digits=7))
+    print("\nStatic gain of the elastic modes (output per unit input):")
+    print(format_table(["output"] + list(mp.input_names),
+                       [[o] + [float(x) for x in dc[i]] for i, o in enumerate(mp.output_names)], digits=4))
+    return 0
+
+
 # ------------------------------------------------------------------ parser
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
@@ -175,6 +276,35 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-n", type=int, default=30, help="elastic modes compared (default: 30)")
     _add_format(p)
     p.set_defaults(func=cmd_convergence)
+
+    p = sub.add_parser("bode", help="FRF of the FEM and reduced models on one path (Fig. 4): PNG + CSV",
+                       description="Bode comparison of the flexible plants of the FEM and the reduced models "
+                                   "on one input/output path, with error measures against the FEM.")
+    _add_vehicle(p)
+    p.add_argument("--methods", default="all", help="comma list of models or all (default: all)")
+    p.add_argument("--input", default="delta", help="input signal (default: delta, the gimbal angle)")
+    p.add_argument("--output", default="w_nose", help="output signal (default: w_nose)")
+    p.add_argument("--damping", type=float, default=0.02, help="modal damping ratio (default: 0.02)")
+    p.add_argument("--fmin", type=float, default=0.5, help="lowest frequency, Hz (default: 0.5)")
+    p.add_argument("--fmax", type=float, default=200.0, help="highest frequency, Hz (default: 200)")
+    p.add_argument("--n-freq", type=int, default=2000, help="number of frequencies (default: 2000)")
+    p.add_argument("--keep", help="retained modes of the reductions (see flexlv modes --help)")
+    p.add_argument("--no-hinf", action="store_true", help="skip the H-infinity norms (slycot)")
+    p.add_argument("--out", default="bode.png", help="PNG path; the CSV is written beside it (default: bode.png)")
+    _add_format(p)
+    p.set_defaults(func=cmd_bode)
+
+    p = sub.add_parser("poles", help="poles, natural frequencies, damping ratios and static gains of a plant")
+    _add_vehicle(p)
+    p.add_argument("--method", default="fem", help="fem, free-interface, fixed-interface or double-compatible")
+    p.add_argument("--damping", type=float, default=0.0, help="modal damping ratio (default: 0)")
+    p.add_argument("--flexible", action="store_true", help="the flexible plant (rigid modes removed)")
+    p.add_argument("--inputs", help="comma list of inputs (default: every thrust component)")
+    p.add_argument("--outputs", help="comma list of outputs (default: w, u, theta at every station)")
+    p.add_argument("-n", type=int, default=None, help="number of modes listed (default: all)")
+    p.add_argument("--keep", help="retained modes of the reductions")
+    _add_format(p)
+    p.set_defaults(func=cmd_poles)
 
     p = sub.add_parser("plot", help="write a figure as PNG")
     p.add_argument("figure", choices=("frequency-ratio", "convergence"), help="which figure")

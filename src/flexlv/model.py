@@ -158,8 +158,7 @@ class StructuralModel:
         if n <= DENSE_LIMIT:
             full = ("eig",)
             if full not in self._cache:
-                lam, vec = sla.eigh(_dense(self.K), _dense(self.M))
-                self._cache[full] = (lam, vec)
+                self._cache[full] = _dense_modes(self.K, self.M)
             lam, vec = self._cache[full]
             lam, vec = lam[:n_modes], vec[:, :n_modes]
         else:
@@ -244,6 +243,35 @@ def omega2_scale(K, M) -> float:
     kd = K.diagonal() if sp.issparse(K) else np.diag(K)
     md = M.diagonal() if sp.issparse(M) else np.diag(M)
     return float(np.max(np.abs(kd) / np.maximum(np.abs(md), 1e-300)))
+
+
+def _dense_modes(K, M) -> tuple[np.ndarray, np.ndarray]:
+    """All modes of a small pencil, block by block when it decouples exactly.
+
+    A sparse model whose sparsity graph splits (the planar beam's axial and
+    transverse motions) is solved one block at a time: the modes are then
+    exactly pure, instead of mixing wherever an axial and a bending mode are
+    nearly degenerate, and the solve is cheaper.
+    """
+    if sp.issparse(K):
+        from scipy.sparse.csgraph import connected_components
+        pattern = (abs(sp.csr_array(K)) + abs(sp.csr_array(M))) != 0
+        n_blocks, label = connected_components(pattern, directed=False)
+        if n_blocks > 1:
+            n = K.shape[0]
+            lam_all = np.empty(n)
+            vec_all = np.zeros((n, n))
+            col = 0
+            Kd, Md = _dense(K), _dense(M)
+            for b in range(n_blocks):
+                idx = np.flatnonzero(label == b)
+                lam, vec = sla.eigh(Kd[np.ix_(idx, idx)], Md[np.ix_(idx, idx)])
+                lam_all[col:col + idx.size] = lam
+                vec_all[np.ix_(idx, np.arange(col, col + idx.size))] = vec
+                col += idx.size
+            order = np.argsort(lam_all, kind="stable")
+            return lam_all[order], vec_all[:, order]
+    return sla.eigh(_dense(K), _dense(M))
 
 
 def _sparse_lowest_modes(K, M, n_modes: int) -> tuple[np.ndarray, np.ndarray]:

@@ -12,11 +12,11 @@ matplotlib.use("Agg")  # files only; notebooks switch back with %matplotlib inli
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["frequency_ratio_figure", "convergence_figure", "METHOD_STYLE", "save"]
+__all__ = ["frequency_ratio_figure", "convergence_figure", "bode_figure", "METHOD_STYLE", "save"]
 
 #: One colour and marker per model, used by every figure.
 METHOD_STYLE = {
-    "fem": dict(color="black", marker="", linestyle="-", label="FEM (256 DoFs)"),
+    "fem": dict(color="black", marker="", linestyle="-", label="FEM"),
     "free-interface": dict(color="tab:blue", marker="o", linestyle="--", label="free-interface"),
     "fixed-interface": dict(color="tab:orange", marker="s", linestyle="-.", label="fixed-interface (Craig-Bampton)"),
     "double-compatible": dict(color="tab:green", marker="^", linestyle=":", label="double-compatible"),
@@ -26,8 +26,7 @@ METHOD_STYLE = {
 def _style(method: str, dofs: int | None = None) -> dict:
     st = dict(METHOD_STYLE.get(method, dict(label=method)))
     if dofs is not None:
-        base = st["label"].split(" (")[0] if method == "fem" else st["label"]
-        st["label"] = f"{base} ({dofs} DoFs)"
+        st["label"] = f"{st['label']} ({dofs} DoFs)"
     return st
 
 
@@ -87,4 +86,48 @@ def convergence_figure(study):
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
+    return fig
+
+
+def bode_figure(responses: dict, input: str, output: str, errors=(), damping=None, units: str = "",
+                dofs: dict | None = None):
+    """Fig. 4: Bode comparison of the FEM and reduced models on one path (control.bode_plot).
+
+    Parameters
+    ----------
+    responses : dict
+        Method -> ``control.FrequencyResponseData``.
+    input, output : str
+        Signal names, for the title and labels.
+    errors : sequence of FrfError
+        Printed in the legend.
+    units : str
+        Units of the path's gain, e.g. ``"m/rad"``.
+    dofs : dict, optional
+        Method -> model size, for the legend.
+    """
+    import control
+
+    err = {e.method: e for e in errors}
+    fig = plt.figure(figsize=(9, 7))
+    for m, resp in responses.items():
+        st = _style(m, (dofs or {}).get(m))
+        label = st["label"]
+        if m in err:
+            label += f" (H-inf rel. err. {err[m].hinf_rel:.1e})" if err[m].hinf_rel is not None else \
+                f" (peak-norm. err. {err[m].peak_normalised_error:.1e})"
+        control.bode_plot(resp, Hz=True, dB=True, label=label, color=st.get("color"),
+                          linestyle=st.get("linestyle", "-") if m != "fem" else "-",
+                          linewidth=2.2 if m == "fem" else 1.2, title="", deg=True)
+    axes = fig.axes
+    mag_unit = f" ({units})" if units else ""
+    axes[0].set_ylabel(f"|{output} / {input}|, dB re 1{mag_unit}")
+    axes[1].set_ylabel("phase (deg)")
+    axes[1].set_xlabel("frequency (Hz)")
+    for ax in axes:
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].legend(fontsize=8, loc="lower left")
+    zeta = f", modal damping {damping:g}" if damping is not None else ""
+    fig.suptitle(f"Frequency response {input} -> {output}, flexible plant: FEM vs reduced models{zeta} "
+                 "(paper Fig. 4)", fontsize=10)
     return fig

@@ -1,0 +1,349 @@
+"""Second-order structural model -> python-control state-space plant.
+
+States are modal coordinates ``x = [eta; eta_dot]`` of the model's
+mass-normalised modes (so modal and Rayleigh damping are exact and diagonal);
+``coordinates="physical"`` gives ``x = [q; q_dot]`` instead, for checks.  The
+free-flying plant keeps the three rigid-body modes (six poles at the origin);
+the flexible plant (``rigid_body=False``) is the paper's flexible vibration
+equation, Eqs. (28)-(32): the load is projected by ``I - M T_g T_g^T`` so that
+it has no rigid-body component, and the rigid coordinates are dropped.
+
+Signals are named: inputs ``F1_lat, F1_ax, ...`` (transverse and axial thrust
+components of each engine, N) and ``delta`` (all engines gimballed together,
+small angle, at nominal thrust, rad); outputs ``<quantity>_<station>`` with
+quantity ``w, u, theta`` (m, m, rad), their rates ``wdot, udot, thetadot`` and
+accelerations ``wddot, uddot, thetaddot``, and station a named station
+(``gimbal, joint_lower, joint_upper, cg, nose``) or ``z<metres>`` on the main
+part (e.g. ``w_z30.5``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import control
+import numpy as np
+
+from .errors import FlexlvError
+from .model import StructuralModel
+
+__all__ = ["Rayleigh", "ModalPlant", "modal_plant", "plant", "modal_damping_coefficients",
+           "inertia_relief_projector", "DEFAULT_STATIONS", "QUANTITY_UNITS"]
+
+#: Stations of the default outputs.
+DEFAULT_STATIONS = ("gimbal", "joint_lower", "joint_upper", "cg", "nose")
+_ORDER = {"": 0, "dot": 1, "ddot": 2}
+#: Units of every output quantity.
+QUANTITY_UNITS = {
+    "w": "m", "u": "m", "theta": "rad",
+    "wdot": "m/s", "udot": "m/s", "thetadot": "rad/s",
+    "wddot": "m/s^2", "uddot": "m/s^2", "thetaddot": "rad/s^2",
+}
+
+
+@dataclass(frozen=True)
+class Rayleigh:
+    """Rayleigh damping C = alpha M + beta K (alpha in 1/s, beta in s).
+
+    In modal coordinates: 2 zeta_i omega_i = alpha + beta omega_i^2.
+    """
+
+    alpha: float = 0.0
+    beta: float = 0.0
+
+
+def modal_damping_coefficients(freq_rad: np.ndarray, n_rigid: int, damping) -> np.ndarray:
+    """Diagonal modal damping ``c_i = 2 zeta_i omega_i`` (1/s) for each mode.
+
+    Parameters
+    ----------
+    freq_rad : ndarray
+        Natural frequencies (rad/s), rigid modes first.
+    n_rigid : int
+    damping : None, float, sequence of float, or Rayleigh
+        None: undamped.  A float: the same modal damping ratio zeta for every
+        elastic mode.  A sequence: one zeta per elastic mode.  A
+        :class:`Rayleigh`: alpha M + beta K (rigid modes get alpha).
+    """
+    n = freq_rad.size
+    if damping is None:
+        return np.zeros(n)
+    if isinstance(damping, Rayleigh):
+        for name, v in (("alpha", damping.alpha), ("beta", damping.beta)):
+            if not np.isfinite(v) or v < 0:
+                raise FlexlvError(f"Rayleigh damping {name} must be >= 0, got {v!r}")
+        return damping.alpha + damping.beta * freq_rad**2
+    zeta = np.asarray(damping, dtype=float)
+    if zeta.ndim == 0:
+        zeta = np.full(n - n_rigid, float(zeta))
+    if zeta.shape != (n - n_rigid,):
+        raise FlexlvError(f"damping: give one ratio per elastic mode ({n - n_rigid}), got {zeta.size}")
+    if np.any(~np.isfinite(zeta)) or np.any(zeta < 0):
+        raise FlexlvError(f"damping ratio must be >= 0 (got {zeta.min():g}); use 0 for undamped")
+    if np.any(zeta >= 1):
+        raise FlexlvError(f"damping ratio must be below 1 for a lightly damped structure, got {zeta.max():g}")
+    c = np.zeros(n)
+    c[n_rigid:] = 2 * zeta * freq_rad[n_rigid:]
+    return c
+
+
+def inertia_relief_projector(model: StructuralModel) -> np.ndarray:
+    """The paper's ``I - M T_g T_g^T`` (Eq. 32), in model coordinates.
+
+    Applied to a load, it removes the part that accelerates the vehicle as a
+    rigid body: ``T_g^T (I - M T_g T_g^T) F = 0`` for mass-normalised T_g.
+    """
+    basis = model.modal_analysis(min(model.n_dofs, max(10, 3)))
+    Tg = basis.shapes[:, :basis.n_rigid]
+    return np.eye(model.n_dofs) - np.asarray(model.M @ Tg) @ Tg.T
+
+
+def _parse_output(name: str) -> tuple[str, str, int]:
+    q, sep, station = name.partition("_")
+    if not sep or q not in QUANTITY_UNITS or not station:
+        raise FlexlvError(
+            f"unknown output {name!r}: outputs are <quantity>_<station>, quantity one of "
+            f"{', '.join(QUANTITY_UNITS)}, station a named station or z<metres> (e.g. w_nose, theta_z30)"
+        )
+    base = q.removesuffix("ddot").removesuffix("dot") if q not in ("u", "w", "theta") else q
+    order = 2 if q.endswith("ddot") else 1 if q.endswith("dot") else 0
+    if station.startswith("z"):
+        try:
+            station = float(station[1:])
+        except ValueError:
+            pass
+    return base, station, order
+
+
+@dataclass(frozen=True)
+class ModalPlant:
+    """A structural plant in modal coordinates (the numbers behind :func:`plant`).
+
+    ``eta_i'' + c_i eta_i' + omega_i^2 eta_i = B_i u`` and
+    ``y = C_out (d/dt)^order eta``.
+
+    Attributes
+    ----------
+    freq_rad : ndarray (n_modes,)
+        Natural frequencies (rad/s), rigid modes (if kept) first.
+    damp : ndarray (n_modes,)
+        Modal damping coefficients ``c_i = 2 zeta_i omega_i`` (1/s).
+    B : ndarray (n_modes, n_inputs)
+        Modal input matrix.
+    C : ndarray (n_outputs, n_modes)
+        Modal output matrix (displacement-like rows).
+    order : ndarray of int (n_outputs,)
+        0 displacement, 1 rate, 2 acceleration, per output.
+    n_rigid : int
+        Rigid modes kept in the plant (0 for the flexible plant).
+    input_names, output_names, mode_labels : tuple of str
+    method : str
+        The structural model's method.
+    """
+
+    freq_rad: np.ndarray
+    damp: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    order: np.ndarray
+    n_rigid: int
+    input_names: tuple[str, ...]
+    output_names: tuple[str, ...]
+    mode_labels: tuple[str, ...]
+    method: str
+
+    @property
+    def n_modes(self) -> int:
+        return self.freq_rad.size
+
+    @property
+    def damping_ratio(self) -> np.ndarray:
+        """zeta_i = c_i / (2 omega_i) (NaN for rigid modes)."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(self.freq_rad > 0, self.damp / (2 * np.where(self.freq_rad > 0, self.freq_rad, 1)), np.nan)
+
+    def pruned(self, rtol: float = 1e-12) -> "ModalPlant":
+        """The same plant without the modes that no input excites or no output sees.
+
+        A mode is dropped when ``|C_i| |B_i| <= rtol * max_j |C_j| |B_j|``
+        (column and row norms): e.g. the axial modes in a lateral path.  The
+        transfer function changes by at most that fraction of the largest
+        modal residue, and the state dimension (hence the cost of slycot's
+        H-infinity norm, cubic in it) shrinks.
+        """
+        coupling = np.linalg.norm(self.C, axis=0) * np.linalg.norm(self.B, axis=1)
+        keep = coupling > rtol * coupling.max() if coupling.size and coupling.max() > 0 else np.ones(self.n_modes, bool)
+        keep[: self.n_rigid] = True  # rigid modes stay: they carry the free-flying poles
+        idx = np.flatnonzero(keep)
+        return ModalPlant(self.freq_rad[idx], self.damp[idx], self.B[idx], self.C[:, idx], self.order,
+                          self.n_rigid, self.input_names, self.output_names,
+                          tuple(self.mode_labels[i] for i in idx), self.method)
+
+    def state_space_matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """A, B, C, D of the first-order form with ``x = [eta; eta_dot]``."""
+        n = self.n_modes
+        A = np.zeros((2 * n, 2 * n))
+        A[:n, n:] = np.eye(n)
+        A[n:, :n] = -np.diag(self.freq_rad**2)
+        A[n:, n:] = -np.diag(self.damp)
+        Bss = np.vstack([np.zeros_like(self.B), self.B])
+        Css = np.zeros((self.C.shape[0], 2 * n))
+        D = np.zeros((self.C.shape[0], self.B.shape[1]))
+        for k, o in enumerate(self.order):
+            if o == 0:
+                Css[k, :n] = self.C[k]
+            elif o == 1:
+                Css[k, n:] = self.C[k]
+            else:
+                Css[k, :n] = -self.C[k] * self.freq_rad**2
+                Css[k, n:] = -self.C[k] * self.damp
+                D[k] = self.C[k] @ self.B
+        return A, Bss, Css, D
+
+    def to_statespace(self, name: str | None = None) -> control.StateSpace:
+        """The python-control plant with named inputs, outputs and states."""
+        A, B, C, D = self.state_space_matrices()
+        states = [f"eta_{l}" for l in self.mode_labels] + [f"etadot_{l}" for l in self.mode_labels]
+        return control.ss(A, B, C, D, inputs=list(self.input_names), outputs=list(self.output_names),
+                          states=states, name=name or f"{self.method}_plant")
+
+    def dc_gain(self) -> np.ndarray:
+        """Static gain (n_outputs, n_inputs) of the elastic modes.
+
+        For the flexible plant this is the inertia-relief static deflection
+        per unit load, ``C Omega^-2 B``; rate and acceleration outputs have
+        zero static gain (their feed-through cancels at steady state).
+        """
+        e = slice(self.n_rigid, None)
+        static = (self.C[:, e] / self.freq_rad[e]**2) @ self.B[e]
+        return np.where((self.order == 0)[:, None], static, 0.0)
+
+
+def _select_inputs(model: StructuralModel, inputs: Sequence[str] | None, project: np.ndarray | None):
+    Bq, names = model.engine_loads()
+    if project is not None:
+        Bq = project @ Bq
+    cols = {n: Bq[:, k] for k, n in enumerate(names)}
+    thrust = {e.name: e.thrust_N for e in model.vehicle.engines}
+    cols["delta"] = sum(thrust[e] * cols[f"{e}_lat"] for e in thrust) if thrust else np.zeros(model.n_dofs)
+    if inputs is None:
+        inputs = list(names)
+    if isinstance(inputs, str):
+        inputs = [inputs]
+    for n in inputs:
+        if n not in cols:
+            raise FlexlvError(f"unknown input {n!r}; valid inputs: {', '.join(cols)}")
+    return np.column_stack([cols[n] for n in inputs]), tuple(inputs)
+
+
+def default_outputs(model: StructuralModel) -> list[str]:
+    stations = [s.name for s in model.vehicle.all_stations()]
+    ordered = [s for s in DEFAULT_STATIONS if s in stations] + [s for s in stations if s not in DEFAULT_STATIONS]
+    return [f"{q}_{s}" for s in ordered for q in ("w", "u", "theta")]
+
+
+def modal_plant(model: StructuralModel, inputs: Sequence[str] | None = None,
+                outputs: Sequence[str] | None = None, damping=None, rigid_body: bool = True,
+                n_modes: int | None = None) -> ModalPlant:
+    """The modal-coordinate plant of a structural model (see :func:`plant`)."""
+    if not isinstance(model, StructuralModel):
+        raise FlexlvError(f"plant() takes a structural model (flexlv.fem_model or flexlv.reduce), "
+                          f"got {type(model).__name__}")
+    basis = model.modal_analysis(n_modes)
+    Phi = basis.shapes
+    keep = slice(0, None) if rigid_body else slice(basis.n_rigid, None)
+    project = None if rigid_body else inertia_relief_projector(model)
+    Bq, in_names = _select_inputs(model, inputs, project)
+    if outputs is None:
+        outputs = default_outputs(model)
+    if isinstance(outputs, str):
+        outputs = [outputs]
+    rows, orders = [], []
+    for name in outputs:
+        q, station, order = _parse_output(name)
+        try:
+            rows.append(model.output_matrix(q, station))
+        except FlexlvError as exc:
+            raise FlexlvError(f"output {name!r}: {exc}") from None
+        orders.append(order)
+    C = np.array(rows) @ Phi[:, keep] if rows else np.zeros((0, Phi[:, keep].shape[1]))
+    Bm = Phi[:, keep].T @ Bq
+    freq = basis.freq_rad[keep]
+    n_rigid = basis.n_rigid if rigid_body else 0
+    damp = modal_damping_coefficients(freq, n_rigid, damping)
+    return ModalPlant(freq_rad=freq, damp=damp, B=Bm, C=C, order=np.array(orders, dtype=int),
+                      n_rigid=n_rigid, input_names=in_names, output_names=tuple(outputs),
+                      mode_labels=basis.labels[keep], method=model.method)
+
+
+def plant(model: StructuralModel, inputs: Sequence[str] | None = None, outputs: Sequence[str] | None = None,
+          damping=None, rigid_body: bool = True, coordinates: str = "modal",
+          n_modes: int | None = None) -> control.StateSpace:
+    """A python-control plant of a structural model (FEM or reduced).
+
+    Parameters
+    ----------
+    model : StructuralModel
+    inputs : list of str, optional
+        Default: every engine's ``<name>_lat`` and ``<name>_ax`` thrust
+        component (N).  ``delta`` is the linearised gimbal angle (rad).
+    outputs : list of str, optional
+        ``<quantity>_<station>``; default ``w, u, theta`` at every station.
+    damping : None, float, sequence or Rayleigh
+        Modal damping ratio(s) of the elastic modes, or Rayleigh damping.
+    rigid_body : bool
+        True: free-flying plant (rigid modes kept).  False: flexible plant of
+        Eq. (32), load projected by ``I - M T_g T_g^T``, rigid modes dropped.
+    coordinates : {"modal", "physical"}
+        States ``[eta; eta_dot]`` (default) or ``[q; q_dot]`` (dense models,
+        free-flying only).
+    n_modes : int, optional
+        Modes kept in the plant (default: all of a dense model).
+
+    Returns
+    -------
+    control.StateSpace
+
+    Examples
+    --------
+    >>> import flexlv
+    >>> dc = flexlv.reduce(flexlv.paper_vehicle(), "double-compatible")
+    >>> sys = flexlv.plant(dc, inputs=["delta"], outputs=["w_nose"], damping=0.01, rigid_body=False)
+    >>> sys.ninputs, sys.noutputs, sys.nstates
+    (1, 1, 146)
+    """
+    mp = modal_plant(model, inputs, outputs, damping, rigid_body, n_modes)
+    if coordinates == "modal":
+        return mp.to_statespace()
+    if coordinates != "physical":
+        raise FlexlvError(f"coordinates must be 'modal' or 'physical', got {coordinates!r}")
+    if not rigid_body:
+        raise FlexlvError("the flexible plant (rigid_body=False) drops rigid coordinates: use coordinates='modal'")
+    basis = model.modal_analysis(n_modes)
+    if basis.n_modes != model.n_dofs:
+        raise FlexlvError("physical coordinates need every mode of the model (a dense model)")
+    M = np.asarray(model.M.toarray() if hasattr(model.M, "toarray") else model.M)
+    K = np.asarray(model.K.toarray() if hasattr(model.K, "toarray") else model.K)
+    Phi = basis.shapes
+    # modal damping in physical coordinates: C = M Phi diag(c) Phi^T M
+    Cdamp = M @ Phi @ np.diag(mp.damp) @ Phi.T @ M
+    Minv = np.linalg.inv(M)
+    n = model.n_dofs
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ Cdamp]])
+    Bq, _ = _select_inputs(model, mp.input_names, None)
+    Bss = np.vstack([np.zeros_like(Bq), Minv @ Bq])
+    rows = np.array([model.output_matrix(*_parse_output(o)[:2]) for o in mp.output_names])
+    Css = np.zeros((rows.shape[0], 2 * n))
+    D = np.zeros((rows.shape[0], Bq.shape[1]))
+    for k, o in enumerate(mp.order):
+        if o == 0:
+            Css[k, :n] = rows[k]
+        elif o == 1:
+            Css[k, n:] = rows[k]
+        else:
+            Css[k] = rows[k] @ A[n:]
+            D[k] = rows[k] @ Bss[n:]
+    states = [f"q_{l}" for l in model.coordinate_labels] + [f"qdot_{l}" for l in model.coordinate_labels]
+    return control.ss(A, Bss, Css, D, inputs=list(mp.input_names), outputs=list(mp.output_names),
+                      states=states, name=f"{model.method}_plant_physical")
