@@ -74,3 +74,43 @@ def test_plot_writes_png(tmp_path, capsys):
     out = tmp_path / "fig3.png"
     code, stdout, _ = run(capsys, "plot", "frequency-ratio", "--out", str(out))
     assert code == 0 and out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_bode_writes_png_and_csv_and_prints_errors(tmp_path, capsys):
+    out = tmp_path / "fig4.png"
+    code, stdout, _ = run(capsys, "bode", "--n-freq", "300", "--no-hinf", "--output", "w_cg", "--out", str(out))
+    assert code == 0 and out.exists()
+    csv_lines = out.with_suffix(".csv").read_text().splitlines()
+    assert csv_lines[0].startswith("frequency_hz,fem_magnitude,fem_phase_deg,free-interface_magnitude")
+    assert len(csv_lines) == 301
+    assert "double-compatible" in stdout and "peak-normalised error" in stdout
+
+
+def test_bode_json(tmp_path, capsys):
+    code, stdout, _ = run(capsys, "bode", "--methods", "fem,double-compatible", "--n-freq", "100",
+                          "--out", str(tmp_path / "b.png"), "--format", "json")
+    data = json.loads(stdout)
+    assert data["errors"][0]["method"] == "double-compatible" and data["errors"][0]["hinf_rel"] < 1e-3
+
+
+@pytest.mark.parametrize("argv,msg", [
+    (("bode", "--fmin", "10", "--fmax", "5"), "fmin (10 Hz) must be below fmax (5 Hz)"),
+    (("bode", "--damping", "-0.1"), "--damping must be >= 0"),
+    (("bode", "--input", "F9_lat"), "unknown input 'F9_lat'; valid inputs:"),
+    (("bode", "--output", "w_z80"), "z = 80 m is outside"),
+    (("poles", "--damping", "-1"), "--damping must be >= 0"),
+    (("poles", "--outputs", "q_nose"), "unknown output 'q_nose'"),
+])
+def test_bode_and_poles_bad_input(capsys, tmp_path, argv, msg):
+    code, _, err = run(capsys, *argv, "--out", str(tmp_path / "x.png")) if argv[0] == "bode" else run(capsys, *argv)
+    assert code == 2 and msg in err
+
+
+def test_poles_json(capsys):
+    code, out, _ = run(capsys, "poles", "--method", "double-compatible", "--damping", "0.01", "--flexible",
+                       "--inputs", "delta", "--outputs", "w_nose", "-n", "3", "--format", "json")
+    data = json.loads(out)
+    m = data["modes"][0]
+    assert m["natural_freq_hz"] == pytest.approx(6.2575, abs=1e-3) and m["damping_ratio"] == pytest.approx(0.01)
+    wn = 2 * 3.141592653589793 * m["natural_freq_hz"]
+    assert m["pole"][0] == pytest.approx(-0.01 * wn) and data["dc_gain"]["outputs"] == ["w_nose"]
