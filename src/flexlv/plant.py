@@ -14,7 +14,9 @@ small angle, at nominal thrust, rad); outputs ``<quantity>_<station>`` with
 quantity ``w, u, theta`` (m, m, rad), their rates ``wdot, udot, thetadot`` and
 accelerations ``wddot, uddot, thetaddot``, and station a named station
 (``gimbal, joint_lower, joint_upper, cg, nose``) or ``z<metres>`` on the main
-part (e.g. ``w_z30.5``).
+part (e.g. ``w_z30.5``); ``wbar_vehicle`` and ``ubar_vehicle`` are the
+mass-weighted mean transverse and axial displacements of the whole vehicle,
+the displacement of the mass centre of Eq. (27).
 """
 
 from __future__ import annotations
@@ -99,12 +101,19 @@ def inertia_relief_projector(model: StructuralModel) -> np.ndarray:
     return np.eye(model.n_dofs) - np.asarray(model.M @ Tg) @ Tg.T
 
 
+#: Whole-vehicle outputs: mass-weighted mean displacements (Eq. 27).
+MEAN_OUTPUTS = {"wbar_vehicle": "w", "ubar_vehicle": "u"}
+
+
 def _parse_output(name: str) -> tuple[str, str, int]:
+    if name in MEAN_OUTPUTS:
+        return MEAN_OUTPUTS[name], "mean", 0
     q, sep, station = name.partition("_")
     if not sep or q not in QUANTITY_UNITS or not station:
         raise FlexlvError(
             f"unknown output {name!r}: outputs are <quantity>_<station>, quantity one of "
-            f"{', '.join(QUANTITY_UNITS)}, station a named station or z<metres> (e.g. w_nose, theta_z30)"
+            f"{', '.join(QUANTITY_UNITS)}, station a named station or z<metres> (e.g. w_nose, theta_z30), "
+            f"or {' / '.join(MEAN_OUTPUTS)} (mass-weighted mean displacement, Eq. 27)"
         )
     base = q.removesuffix("ddot").removesuffix("dot") if q not in ("u", "w", "theta") else q
     order = 2 if q.endswith("ddot") else 1 if q.endswith("dot") else 0
@@ -220,6 +229,16 @@ class ModalPlant:
         return np.where((self.order == 0)[:, None], static, 0.0)
 
 
+def _output_row(model: StructuralModel, quantity: str, station) -> np.ndarray:
+    """Row reading ``quantity`` at ``station``, or the mass-weighted mean (Eq. 27)."""
+    if station == "mean":
+        parts = model.parts
+        shape = parts.rigid_body_shapes()[:, 1 if quantity == "w" else 0]
+        weights = parts.M @ shape
+        return (weights / (shape @ weights)) @ model.recovery
+    return model.output_matrix(quantity, station)
+
+
 def _select_inputs(model: StructuralModel, inputs: Sequence[str] | None, project: np.ndarray | None):
     Bq, names = model.engine_loads()
     if project is not None:
@@ -263,7 +282,7 @@ def modal_plant(model: StructuralModel, inputs: Sequence[str] | None = None,
     for name in outputs:
         q, station, order = _parse_output(name)
         try:
-            rows.append(model.output_matrix(q, station))
+            rows.append(_output_row(model, q, station))
         except FlexlvError as exc:
             raise FlexlvError(f"output {name!r}: {exc}") from None
         orders.append(order)
@@ -333,7 +352,7 @@ def plant(model: StructuralModel, inputs: Sequence[str] | None = None, outputs: 
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ Cdamp]])
     Bq, _ = _select_inputs(model, mp.input_names, None)
     Bss = np.vstack([np.zeros_like(Bq), Minv @ Bq])
-    rows = np.array([model.output_matrix(*_parse_output(o)[:2]) for o in mp.output_names])
+    rows = np.array([_output_row(model, *_parse_output(o)[:2]) for o in mp.output_names])
     Css = np.zeros((rows.shape[0], 2 * n))
     D = np.zeros((rows.shape[0], Bq.shape[1]))
     for k, o in enumerate(mp.order):

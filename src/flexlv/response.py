@@ -120,3 +120,135 @@ def compare_frequency_responses(models: dict, input: str, output: str, omega: np
             errors.append(frf_error(responses["fem"], responses[m], m,
                                     systems["fem"] if hinf else None, systems[m] if hinf else None))
     return responses, errors
+
+
+# ------------------------------------------------------------------ flight
+#: Default time step of the flight response (s): 10 samples per period up to
+#: 100 Hz.  The integration itself is exact for the piecewise-linear thrust
+#: (first-order hold) at any step, so modes above that are not integrated with
+#: error -- only sampled coarsely.
+DEFAULT_FLIGHT_DT_S = 1e-3
+#: Default modal damping ratio of the flight response.
+DEFAULT_FLIGHT_DAMPING = 0.01
+#: Default outputs of the flight response.
+FLIGHT_OUTPUTS = ("w_cg", "w_nose", "w_joint_lower", "w_joint_upper", "w_gimbal",
+                  "u_nose", "u_gimbal", "wbar_vehicle")
+
+
+def thrust_inputs(vehicle, delta: np.ndarray, small_angle: bool = False) -> tuple[np.ndarray, tuple[str, ...]]:
+    """Engine thrust components for a thrust-vector angle history.
+
+    Every engine is inclined by ``delta`` (rad): transverse ``F sin(delta)``,
+    axial ``F cos(delta)`` (``small_angle``: ``F delta`` and ``F``).
+
+    Returns
+    -------
+    U : ndarray, shape (2 * n_engines, n_times)
+        Rows ``F1_lat, F1_ax, F2_lat, ...`` (N).
+    names : tuple of str
+    """
+    rows, names = [], []
+    s = delta if small_angle else np.sin(delta)
+    c = np.ones_like(delta) if small_angle else np.cos(delta)
+    for e in vehicle.engines:
+        rows += [e.thrust_N * s, e.thrust_N * c]
+        names += [f"{e.name}_lat", f"{e.name}_ax"]
+    return np.array(rows), tuple(names)
+
+
+def flight_time_grid(t_final_s: float, dt_s: float = DEFAULT_FLIGHT_DT_S) -> np.ndarray:
+    """Uniform grid 0..t_final with step dt (s)."""
+    if not np.isfinite(dt_s) or dt_s <= 0:
+        raise FlexlvError(f"time step must be positive, got {dt_s!r} s")
+    if not np.isfinite(t_final_s) or t_final_s <= 0:
+        raise FlexlvError(f"final time must be positive, got {t_final_s!r} s")
+    n = int(round(t_final_s / dt_s))
+    return np.linspace(0.0, n * dt_s, n + 1)
+
+
+def flight_response(model, trajectory=None, dt_s: float = DEFAULT_FLIGHT_DT_S,
+                    damping=DEFAULT_FLIGHT_DAMPING, outputs=FLIGHT_OUTPUTS, solver: str = "forced_response",
+                    small_angle: bool = False, t_final_s: float | None = None) -> control.TimeResponseData:
+    """Elastic response of the vehicle to the thrust program of the ascent.
+
+    The thrust of every engine is applied with its true inclination delta(t)
+    of the trajectory (``F sin(delta)``, ``F cos(delta)``) to the flexible
+    plant (rigid-body motion removed, Eqs. 28-32) of ``model``.
+
+    Parameters
+    ----------
+    model : StructuralModel
+        FEM or reduced model.
+    trajectory : Ascent, optional
+        Default: :func:`flexlv.ascent` of the model's vehicle.  It is
+        re-evaluated on the response grid.
+    dt_s : float
+        Time step (s); default 1 ms (see :data:`DEFAULT_FLIGHT_DT_S`).
+    damping : float, sequence, Rayleigh or None
+        Modal damping of the elastic modes (default 1 %).
+    outputs : sequence of str
+        Plant outputs (default: transverse deflection at the mass-centre
+        station, nose, joints and gimbal, axial displacement at nose and
+        gimbal, and the mass-weighted mean ``wbar_vehicle`` of Eq. 27).
+    solver : {"forced_response", "modal"}
+        python-control's ``forced_response`` on the state-space plant, or
+        the exact modal recurrence (:func:`modal_forced_response`).
+    small_angle : bool
+        Linearised thrust components (``F delta``, ``F``).
+    t_final_s : float, optional
+        End time (default: end of the trajectory).
+
+    Returns
+    -------
+    control.TimeResponseData
+        Named outputs (m), inputs = the six thrust components (N).
+    """
+    from .trajectory import ascent
+    if trajectory is None:
+        trajectory = ascent(vehicle=model.vehicle)
+    t_end = float(trajectory.t[-1]) if t_final_s is None else float(t_final_s)
+    T = flight_time_grid(t_end, dt_s)
+    traj = ascent(T, vehicle=model.vehicle, **{
+        "mass_kg": trajectory.parameters.mass_kg, "thrust_N": trajectory.parameters.thrust_N,
+        "gravity_m_s2": trajectory.parameters.gravity_m_s2, "pitch_program": trajectory.parameters.pitch_program})
+    U, names = thrust_inputs(model.vehicle, traj.delta, small_angle)
+    if solver == "modal":
+        return modal_forced_response(model, T, U, inputs=list(names), outputs=list(outputs), damping=damping,
+                                     rigid_body=False)
+    if solver != "forced_response":
+        raise FlexlvError(f"solver must be 'forced_response' or 'modal', got {solver!r}")
+    from .plant import plant
+    sys = plant(model, inputs=list(names), outputs=list(outputs), damping=damping, rigid_body=False)
+    return control.forced_response(sys, T, U)
+
+
+def inertia_relief_static_response(model, load: np.ndarray, outputs) -> np.ndarray:
+    """Static elastic deflection under a constant load, by a direct saddle-point solve.
+
+    Solves ``[K  M T_g; T_g^T M  0] [x; l] = [P b; 0]`` with the projected load
+    ``P b = (I - M T_g T_g^T) b``: the self-equilibrated load deforms the free
+    structure, the deflection x is mass-orthogonal to the rigid modes.  This
+    is a route independent of the modal plant (no eigenvectors of the elastic
+    modes), used to check it.
+
+    Parameters
+    ----------
+    model : StructuralModel
+    load : ndarray (n_inputs,)
+        Thrust components ``F1_lat, F1_ax, ...`` (N).
+    outputs : sequence of str
+
+    Returns
+    -------
+    ndarray (n_outputs,)
+    """
+    from .plant import _output_row, _parse_output, inertia_relief_projector
+    M = np.asarray(model.M.toarray() if hasattr(model.M, "toarray") else model.M)
+    K = np.asarray(model.K.toarray() if hasattr(model.K, "toarray") else model.K)
+    B, _ = model.engine_loads()
+    Tg = model.rigid_body_modes()
+    b = inertia_relief_projector(model) @ (B @ np.asarray(load, dtype=float))
+    n = K.shape[0]
+    A = np.block([[K, M @ Tg], [Tg.T @ M, np.zeros((Tg.shape[1], Tg.shape[1]))]])
+    x = np.linalg.solve(A, np.r_[b, np.zeros(Tg.shape[1])])[:n]
+    return np.array([_output_row(model, *_parse_output(o)[:2]) @ x for o in outputs])

@@ -1,0 +1,194 @@
+"""Point-mass ascent (Eq. 26), pitch program and thrust-vector angle delta = theta - gamma.
+
+Flat Earth, no drag, constant mass and thrust::
+
+    m x'' = F cos(theta),   m y'' = F sin(theta) - m g
+
+integrated by scipy's DOP853 one pitch-program segment at a time (the
+program's kinks are never stepped over), to tolerances far below anything the
+results depend on.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .errors import FlexlvError
+from .vehicle import PitchProgram, Vehicle, paper_vehicle, validate_pitch_program
+
+__all__ = ["AscentParameters", "Ascent", "ascent", "pitch_angle", "flight_path_angle", "DEFAULT_DT_S"]
+
+#: Default sampling of the returned trajectory (s).
+DEFAULT_DT_S = 0.1
+
+
+def pitch_angle(program: PitchProgram, t: np.ndarray) -> np.ndarray:
+    """theta(t) (rad) of a piecewise-linear program; constant beyond its ends."""
+    return np.deg2rad(np.interp(t, program.times_s, program.theta_deg))
+
+
+@dataclass(frozen=True)
+class AscentParameters:
+    """Everything the ascent depends on (SI units).
+
+    Attributes
+    ----------
+    mass_kg : float
+        Constant vehicle mass (kg).
+    thrust_N : float
+        Constant total thrust (N).
+    gravity_m_s2 : float
+    pitch_program : PitchProgram
+    """
+
+    mass_kg: float
+    thrust_N: float
+    gravity_m_s2: float
+    pitch_program: PitchProgram
+
+    def __post_init__(self) -> None:
+        for name in ("mass_kg", "thrust_N", "gravity_m_s2"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v <= 0:
+                raise FlexlvError(f"ascent parameter {name} must be positive, got {v!r}")
+        validate_pitch_program(self.pitch_program.times_s, self.pitch_program.theta_deg, None)
+        th0 = np.deg2rad(self.pitch_program.theta_deg[0])
+        if self.thrust_N * np.sin(th0) <= self.mass_kg * self.gravity_m_s2:
+            raise FlexlvError(
+                f"thrust {self.thrust_N:g} N cannot lift {self.mass_kg:g} kg at the initial pitch "
+                f"(needs F sin(theta0) > m g = {self.mass_kg * self.gravity_m_s2:g} N)"
+            )
+
+    @classmethod
+    def from_vehicle(cls, vehicle: Vehicle, **overrides) -> "AscentParameters":
+        """Mass, thrust, gravity and pitch program of a vehicle description."""
+        values = dict(mass_kg=vehicle.mass_kg, thrust_N=vehicle.thrust_N, gravity_m_s2=vehicle.gravity_m_s2,
+                      pitch_program=vehicle.pitch_program)
+        unknown = set(overrides) - set(values)
+        if unknown:
+            raise FlexlvError(f"unknown ascent parameter(s) {', '.join(sorted(unknown))}; "
+                              f"known: {', '.join(values)}")
+        values.update({k: v for k, v in overrides.items() if v is not None})
+        return cls(**values)
+
+
+@dataclass(frozen=True)
+class Ascent:
+    """The ascent trajectory on a time grid (SI units, angles in rad).
+
+    Attributes
+    ----------
+    t : ndarray
+        Time (s).
+    x, y : ndarray
+        Downrange and altitude (m).
+    vx, vy : ndarray
+        Velocity components (m/s).
+    theta : ndarray
+        Pitch (thrust) angle from the horizontal (rad).
+    gamma : ndarray
+        Flight-path angle from the horizontal (rad); 90 deg in vertical flight.
+    delta : ndarray
+        Thrust-vector angle delta = theta - gamma (rad).
+    parameters : AscentParameters
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    theta: np.ndarray
+    gamma: np.ndarray
+    delta: np.ndarray
+    parameters: AscentParameters
+
+    @property
+    def speed(self) -> np.ndarray:
+        """Speed (m/s)."""
+        return np.hypot(self.vx, self.vy)
+
+
+def flight_path_angle(vx: np.ndarray, vy: np.ndarray, ax: np.ndarray, ay: np.ndarray) -> np.ndarray:
+    """gamma = atan2(vy, vx); at zero speed the direction of the acceleration (no 0/0)."""
+    at_rest = (vx == 0) & (vy == 0)
+    return np.where(at_rest, np.arctan2(ay, ax), np.arctan2(vy, vx))
+
+
+def _check_grid(t: np.ndarray) -> np.ndarray:
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise FlexlvError("time grid must be a 1-D array of at least two times (s)")
+    if not np.all(np.isfinite(t)):
+        raise FlexlvError("time grid contains non-finite values")
+    if np.any(np.diff(t) <= 0):
+        k = int(np.flatnonzero(np.diff(t) <= 0)[0])
+        raise FlexlvError(f"time grid must be strictly increasing: t[{k + 1}] = {t[k + 1]:g} s follows {t[k]:g} s")
+    if t[0] < 0:
+        raise FlexlvError(f"time grid starts before lift-off (t[0] = {t[0]:g} s); start at t >= 0")
+    return t
+
+
+def ascent(t: np.ndarray | None = None, vehicle: Vehicle | None = None, rtol: float = 1e-12,
+           **parameters) -> Ascent:
+    """Fly the point-mass ascent of Eq. (26).
+
+    Parameters
+    ----------
+    t : array_like, optional
+        Strictly increasing times (s) from >= 0; default 0 to the end of the
+        pitch program every 0.1 s.
+    vehicle : Vehicle, optional
+        Source of the default mass, thrust, gravity and pitch program (the
+        paper's vehicle if omitted).
+    rtol : float
+        Relative tolerance of the integrator (absolute: 1e-9 m, 1e-12 m/s).
+    **parameters
+        Overrides: ``mass_kg``, ``thrust_N``, ``gravity_m_s2``, ``pitch_program``.
+
+    Returns
+    -------
+    Ascent
+
+    Examples
+    --------
+    >>> import flexlv
+    >>> traj = flexlv.ascent()
+    >>> round(traj.x[-1] / 1e3), round(traj.y[-1] / 1e3)   # km downrange, km high at 160 s
+    (161, 142)
+    """
+    p = AscentParameters.from_vehicle(vehicle or paper_vehicle(), **parameters)
+    prog = p.pitch_program
+    if t is None:
+        t = np.arange(0.0, prog.times_s[-1] + 0.5 * DEFAULT_DT_S, DEFAULT_DT_S)
+    t = _check_grid(t)
+    a = p.thrust_N / p.mass_kg
+    g = p.gravity_m_s2
+
+    def rhs(tt, s):
+        th = pitch_angle(prog, tt)
+        return [s[2], s[3], a * np.cos(th), a * np.sin(th) - g]
+
+    # integrate segment by segment so that no step straddles a kink of theta(t)
+    edges = np.unique(np.concatenate([[0.0, t[-1]], [b for b in prog.times_s if 0 < b < t[-1]]]))
+    state = np.zeros(4)
+    out = np.zeros((4, t.size))
+    for t0, t1 in zip(edges[:-1], edges[1:]):
+        sol = solve_ivp(rhs, (t0, t1), state, method="DOP853", rtol=rtol,
+                        atol=[1e-9, 1e-9, 1e-12, 1e-12], dense_output=True)
+        if not sol.success:  # pragma: no cover - DOP853 on a smooth 4-state ODE
+            raise FlexlvError(f"ascent integration failed on [{t0:g}, {t1:g}] s: {sol.message}")
+        sel = (t >= t0) & (t <= t1)
+        out[:, sel] = sol.sol(t[sel])
+        state = sol.y[:, -1]
+    x, y, vx, vy = out
+    theta = pitch_angle(prog, t)
+    # in exactly vertical flight cos(theta) is 6e-17, not 0: vx is set to 0 there
+    vertical = np.isclose(theta, np.pi / 2, rtol=0, atol=1e-15) & (np.abs(vx) < 1e-9)
+    vx = np.where(vertical, 0.0, vx)
+    x = np.where(vertical, 0.0, x)
+    gamma = flight_path_angle(vx, vy, a * np.cos(theta), a * np.sin(theta) - g)
+    return Ascent(t=t, x=x, y=y, vx=vx, vy=vy, theta=theta, gamma=gamma, delta=theta - gamma, parameters=p)
