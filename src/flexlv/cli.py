@@ -246,6 +246,129 @@ def cmd_poles(args) -> int:
     return 0
 
 
+def _out_dir(path: str) -> Path:
+    out = Path(path)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".flexlv-write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise FlexlvError(f"cannot write into {out}: {exc.strerror or exc}; choose a writable --out") from None
+    return out
+
+
+def trajectory_rows(traj, times=(0.0, 7.0, 87.0, 160.0)):
+    import numpy as np
+    rows = []
+    for t in times:
+        if t < traj.t[0] or t > traj.t[-1]:
+            continue
+        k = int(np.argmin(np.abs(traj.t - t)))
+        rows.append([float(traj.t[k]), float(traj.x[k] / 1e3), float(traj.y[k] / 1e3), float(traj.speed[k]),
+                     float(np.degrees(traj.theta[k])), float(np.degrees(traj.gamma[k])),
+                     float(np.degrees(traj.delta[k]))])
+    return rows
+
+
+TRAJ_HEADERS = ["t (s)", "x (km)", "y (km)", "speed (m/s)", "theta (deg)", "gamma (deg)", "delta (deg)"]
+
+
+def cmd_trajectory(args) -> int:
+    import numpy as np
+    from . import plots
+    from .tables import csv_text, format_table
+    from .trajectory import ascent
+    vehicle = _vehicle(args)
+    if not args.dt > 0:
+        raise FlexlvError(f"--dt must be a positive time step in s, got {args.dt:g}")
+    t_end = vehicle.pitch_program.times_s[-1]
+    traj = ascent(np.linspace(0.0, t_end, int(round(t_end / args.dt)) + 1), vehicle=vehicle)
+    out = _out_dir(args.out)
+    for name, fig in (("fig7_pitch.png", plots.pitch_figure(traj)), ("fig9_gamma_delta.png", plots.flight_angles_figure(traj)),
+                      ("fig11_distances.png", plots.distances_figure(traj))):
+        plots.save(fig, out / name)
+    headers = ["t_s", "x_m", "y_m", "vx_m_s", "vy_m_s", "theta_rad", "gamma_rad", "delta_rad"]
+    rows = np.column_stack([traj.t, traj.x, traj.y, traj.vx, traj.vy, traj.theta, traj.gamma, traj.delta])
+    _write_text(out / "trajectory.csv", csv_text(headers, rows.tolist()))
+    key = trajectory_rows(traj, sorted(set(list(vehicle.pitch_program.times_s) + [t_end])))
+    if args.format == "json":
+        print(json.dumps({"final": dict(zip(["t_s", "x_km", "y_km", "speed_m_s", "theta_deg", "gamma_deg", "delta_deg"],
+                                            key[-1])), "out": str(out)}, indent=2))
+    elif args.format == "csv":
+        sys.stdout.write(csv_text(TRAJ_HEADERS, key))
+    else:
+        p = traj.parameters
+        print(f"Point-mass ascent: m = {p.mass_kg:g} kg, F = {p.thrust_N:g} N, g = {p.gravity_m_s2:g} m/s^2")
+        print(format_table(TRAJ_HEADERS, key, digits=6))
+        print(f"wrote {out}/fig7_pitch.png, fig9_gamma_delta.png, fig11_distances.png, trajectory.csv")
+    return 0
+
+
+def response_summary(responses: dict, reference: str = "fem"):
+    """Peak elastic deflections per model, and each model's error against the reference."""
+    import numpy as np
+    rows = []
+    ref = responses.get(reference)
+    for m, r in responses.items():
+        labels = list(r.output_labels)
+        Y = np.atleast_2d(r.outputs)
+        for k, o in enumerate(labels):
+            peak = float(np.abs(Y[k]).max())
+            err = float("nan")
+            if ref is not None and m != reference:
+                Yr = np.atleast_2d(ref.outputs)[list(ref.output_labels).index(o)]
+                if np.abs(Yr).max() > 1e-9:  # not for outputs that are zero by construction
+                    err = float(np.abs(Y[k] - Yr).max() / np.abs(Yr).max())
+            rows.append([m, o, peak * 1e3, float(Y[k][np.abs(Y[k]).argmax()] * 1e3), err])
+    return ["method", "output", "peak |y| (mm)", "signed peak (mm)", "max error vs FEM / FEM peak"], rows
+
+
+def cmd_response(args) -> int:
+    import time
+    import numpy as np
+    from . import plots
+    from .response import flight_response
+    from .tables import csv_text, format_table
+    from .trajectory import ascent
+    vehicle = _vehicle(args)
+    methods = _methods(args.methods)
+    if args.damping < 0:
+        raise FlexlvError(f"--damping must be >= 0 (a modal damping ratio), got {args.damping:g}")
+    out = _out_dir(args.out)
+    traj = ascent(vehicle=vehicle)
+    responses, timing = {}, {}
+    for m in methods:
+        t0 = time.perf_counter()
+        model = _models(vehicle, [m], _parse_keep(args.keep))[m]
+        responses[m] = flight_response(model, traj, dt_s=args.dt, damping=args.damping, solver=args.solver)
+        timing[m] = time.perf_counter() - t0
+        if args.format == "table":
+            print(f"  {m}: {model.n_dofs} DoFs, {responses[m].time.size} steps, {timing[m]:.2f} s ({args.solver})",
+                  file=sys.stderr, flush=True)
+    plots.save(plots.deflection_figure(responses), out / "fig10_deflection.png")
+    plots.save(plots.stations_figure(responses[methods[0]]), out / "stations.png")
+    every = max(1, int(round(args.csv_dt / args.dt)))
+    headers, cols = ["t_s"], [responses[methods[0]].time[::every]]
+    for m, r in responses.items():
+        for k, o in enumerate(r.output_labels):
+            headers.append(f"{m}:{o}_m")
+            cols.append(np.atleast_2d(r.outputs)[k][::every])
+    _write_text(out / "response.csv", csv_text(headers, np.column_stack(cols).tolist()))
+    sh, srows = response_summary(responses)
+    if args.format == "json":
+        print(json.dumps({"dt_s": args.dt, "damping": args.damping, "solver": args.solver,
+                          "seconds": timing, "summary": [dict(zip(["method", "output", "peak_mm", "signed_peak_mm",
+                                                                   "rel_error_vs_fem"], r)) for r in srows]},
+                         indent=2, default=lambda x: None))
+    else:
+        print(f"Elastic response in flight: dt = {args.dt:g} s, modal damping {args.damping:g}, solver {args.solver}; "
+              f"wbar_vehicle is Eq. (27) on the elastic field (zero by construction)")
+        print(format_table(sh, srows, digits=4))
+        print(f"wrote {out}/fig10_deflection.png, stations.png, response.csv (every {args.csv_dt:g} s)")
+    return 0
+
+
 # ------------------------------------------------------------------ parser
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
@@ -305,6 +428,28 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--keep", help="retained modes of the reductions")
     _add_format(p)
     p.set_defaults(func=cmd_poles)
+
+    p = sub.add_parser("trajectory", help="point-mass ascent, gamma and delta (Figs. 7, 9, 11)")
+    _add_vehicle(p)
+    p.add_argument("--dt", type=float, default=0.1, help="sampling of the CSV and figures, s (default: 0.1)")
+    p.add_argument("--out", default="flexlv-trajectory", help="output folder (default: ./flexlv-trajectory)")
+    _add_format(p)
+    p.set_defaults(func=cmd_trajectory)
+
+    p = sub.add_parser("response", help="elastic response of the vehicle in flight (Fig. 10)",
+                       description="Apply the thrust program delta(t) of the ascent, with its true inclination, "
+                                   "to the flexible plant of each model and write the deflection histories.")
+    _add_vehicle(p)
+    p.add_argument("--methods", default="all", help="comma list of models or all (default: all)")
+    p.add_argument("--solver", default="modal", choices=("modal", "forced_response"),
+                   help="exact modal recurrence (default) or python-control's forced_response (cross-check)")
+    p.add_argument("--dt", type=float, default=1e-3, help="time step, s (default: 0.001)")
+    p.add_argument("--damping", type=float, default=0.01, help="modal damping ratio (default: 0.01)")
+    p.add_argument("--csv-dt", type=float, default=0.01, help="sampling of the CSV, s (default: 0.01)")
+    p.add_argument("--keep", help="retained modes of the reductions")
+    p.add_argument("--out", default="flexlv-response", help="output folder (default: ./flexlv-response)")
+    _add_format(p)
+    p.set_defaults(func=cmd_response)
 
     p = sub.add_parser("plot", help="write a figure as PNG")
     p.add_argument("figure", choices=("frequency-ratio", "convergence"), help="which figure")

@@ -12,7 +12,8 @@ matplotlib.use("Agg")  # files only; notebooks switch back with %matplotlib inli
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["frequency_ratio_figure", "convergence_figure", "bode_figure", "METHOD_STYLE", "save"]
+__all__ = ["frequency_ratio_figure", "convergence_figure", "bode_figure", "pitch_figure", "flight_angles_figure",
+           "distances_figure", "deflection_figure", "stations_figure", "METHOD_STYLE", "save"]
 
 #: One colour and marker per model, used by every figure.
 METHOD_STYLE = {
@@ -130,4 +131,112 @@ def bode_figure(responses: dict, input: str, output: str, errors=(), damping=Non
     zeta = f", modal damping {damping:g}" if damping is not None else ""
     fig.suptitle(f"Frequency response {input} -> {output}, flexible plant: FEM vs reduced models{zeta} "
                  "(paper Fig. 4)", fontsize=10)
+    return fig
+
+
+def pitch_figure(traj):
+    """Fig. 7: the pitch program theta(t)."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(traj.t, np.degrees(traj.theta), color="tab:blue")
+    bp = traj.parameters.pitch_program
+    ax.plot(bp.times_s, bp.theta_deg, "o", color="tab:red", label="program breakpoints")
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel(r"pitch angle $\theta$ (deg)")
+    ax.set_title(r"Pitch program $\theta(t)$ (paper Fig. 7)")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    return fig
+
+
+def flight_angles_figure(traj):
+    """Fig. 9: (a) flight-path angle gamma, (b) thrust-vector angle delta = theta - gamma."""
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
+    axes[0].plot(traj.t, np.degrees(traj.gamma), label=r"$\gamma$ (velocity)")
+    axes[0].plot(traj.t, np.degrees(traj.theta), "--", color="gray", label=r"$\theta$ (thrust)")
+    axes[0].set_ylabel("angle from horizontal (deg)")
+    axes[0].set_title(r"(a) flight-path angle $\gamma$")
+    axes[1].plot(traj.t, np.degrees(traj.delta), color="tab:red")
+    axes[1].axhline(0, color="black", linewidth=0.7)
+    axes[1].set_ylabel(r"$\delta = \theta - \gamma$ (deg)")
+    axes[1].set_title(r"(b) thrust-vector angle $\delta$")
+    for ax in axes:
+        ax.set_xlabel("time t (s)")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend()
+    fig.suptitle("Flight-path and thrust-vector angles of the ascent (paper Fig. 9)")
+    fig.tight_layout()
+    return fig
+
+
+def distances_figure(traj):
+    """Fig. 11: downrange x and altitude y against time."""
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    ax.plot(traj.t, traj.x / 1e3, label="downrange x")
+    ax.plot(traj.t, traj.y / 1e3, label="altitude y")
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel("distance (km)")
+    ax.set_title(f"Horizontal and vertical distance (paper Fig. 11): x = {traj.x[-1] / 1e3:.1f} km, "
+                 f"y = {traj.y[-1] / 1e3:.1f} km at {traj.t[-1]:g} s", fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    return fig
+
+
+def deflection_figure(responses: dict, output: str = "w_cg", zoom=(120.0, 130.0), title: str | None = None):
+    """Fig. 10: elastic deflection history, (a) whole flight, (b) zoom.
+
+    Parameters
+    ----------
+    responses : dict
+        Method -> ``control.TimeResponseData`` with ``output`` among its outputs.
+    output : str
+        Output label, in metres; plotted in mm.
+    zoom : tuple of float
+        Time window (s) of panel (b).
+    """
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.4))
+    for m, r in responses.items():
+        k = list(r.output_labels).index(output)
+        y = np.atleast_2d(r.outputs)[k] * 1e3
+        st = _style(m)
+        for ax in axes:
+            sel = slice(None) if ax is axes[0] else (r.time >= zoom[0]) & (r.time <= zoom[1])
+            ax.plot(r.time[sel], y[sel], color=st.get("color"), linestyle=st.get("linestyle", "-") if m != "fem" else "-",
+                    linewidth=1.8 if m == "fem" else 1.0, label=st["label"])
+    axes[0].set_title("(a) powered flight")
+    axes[1].set_title(f"(b) zoom on [{zoom[0]:g}, {zoom[1]:g}] s")
+    for ax in axes:
+        ax.set_xlabel("time t (s)")
+        ax.set_ylabel(f"{output} elastic deflection (mm)")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.suptitle(title or f"Transverse elastic deflection {output} at the mass-centre station "
+                          f"(paper Fig. 10; rigid-body motion removed)", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def stations_figure(response, outputs=("w_gimbal", "w_joint_lower", "w_joint_upper", "w_cg", "w_nose")):
+    """Elastic deflections at several stations, and the axial shortening, over the flight."""
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.4))
+    labels = list(response.output_labels)
+    Y = np.atleast_2d(response.outputs)
+    for o in outputs:
+        if o in labels:
+            axes[0].plot(response.time, Y[labels.index(o)] * 1e3, label=o, linewidth=0.9)
+    axes[0].set_ylabel("transverse elastic deflection (mm)")
+    axes[0].set_title("(a) transverse deflection by station")
+    if "u_nose" in labels and "u_gimbal" in labels:
+        shortening = (Y[labels.index("u_gimbal")] - Y[labels.index("u_nose")]) * 1e3
+        axes[1].plot(response.time, shortening, color="tab:purple")
+    axes[1].set_ylabel("axial shortening u_gimbal - u_nose (mm)")
+    axes[1].set_title("(b) axial compression of the core under thrust")
+    for ax in axes:
+        ax.set_xlabel("time t (s)")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.suptitle(f"Elastic response in flight ({response.sysname})", fontsize=10)
+    fig.tight_layout()
     return fig

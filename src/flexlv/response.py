@@ -213,6 +213,7 @@ def flight_response(model, trajectory=None, dt_s: float = DEFAULT_FLIGHT_DT_S,
         "gravity_m_s2": trajectory.parameters.gravity_m_s2, "pitch_program": trajectory.parameters.pitch_program})
     U, names = thrust_inputs(model.vehicle, traj.delta, small_angle)
     if solver == "modal":
+        from .modal_response import modal_forced_response
         return modal_forced_response(model, T, U, inputs=list(names), outputs=list(outputs), damping=damping,
                                      rigid_body=False)
     if solver != "forced_response":

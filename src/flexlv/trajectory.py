@@ -182,7 +182,8 @@ def ascent(t: np.ndarray | None = None, vehicle: Vehicle | None = None, rtol: fl
         if not sol.success:  # pragma: no cover - DOP853 on a smooth 4-state ODE
             raise FlexlvError(f"ascent integration failed on [{t0:g}, {t1:g}] s: {sol.message}")
         sel = (t >= t0) & (t <= t1)
-        out[:, sel] = sol.sol(t[sel])
+        if sel.any():
+            out[:, sel] = sol.sol(t[sel])
         state = sol.y[:, -1]
     x, y, vx, vy = out
     theta = pitch_angle(prog, t)
