@@ -67,7 +67,30 @@ def test_frequency_response_equals_python_control_on_reduced_plants(reduced, rig
         axial_out = np.array([o.startswith("u") for o in OUTS])[:, None]
         axial_in = np.array([i.endswith("_ax") for i in sys.input_labels])[None, :]
         coupled = (axial_out == axial_in)[:, :, None]
-        assert np.all((np.abs(H - H0) <= 1e-8 * scale)[np.broadcast_to(coupled, H.shape)])
+        # 1e-8 of each path's peak; the acceleration paths (growing as w^2) reach 1.4e-8
+        # from python-control's side: the modal sum is checked against a direct solve below
+        tol = np.where(np.array([o.endswith("ddot_cg") for o in OUTS])[:, None, None], 3e-8, 1e-8)
+        assert np.all((np.abs(H - H0) <= tol * scale)[np.broadcast_to(coupled, H.shape)])
+
+
+def test_reduced_frequency_response_equals_direct_solve(reduced):
+    model = reduced["double-compatible"]
+    zeta = 0.02
+    omega = 2 * np.pi * np.array([0.7, 6.0, 23.0, 150.0, 900.0])
+    outs = ["w_cg", "wddot_cg", "u_nose"]
+    got = np.asarray(modal_frequency_response(model, omega, outputs=outs, damping=zeta, rigid_body=True).complex)
+    basis = model.modal_analysis()
+    Phi, w = basis.shapes, basis.freq_rad
+    c = np.where(w > 0, 2 * zeta * w, 0.0)
+    C = model.M @ Phi @ np.diag(c) @ Phi.T @ model.M  # the modal damping matrix
+    B, _ = model.engine_loads()
+    rows = np.array([model.output_matrix(q, s) for q, s in (("w", "cg"), ("w", "cg"), ("u", "nose"))])
+    for k, wk in enumerate(omega):
+        X = np.linalg.solve(model.K - wk**2 * model.M + 1j * wk * C, B)
+        H = rows @ X
+        H[1] *= -(wk**2)
+        scale = np.abs(H).max(axis=1, keepdims=True)
+        assert np.all(np.abs(got[:, :, k] - H) <= 1e-9 * scale)
 
 
 def test_frequency_response_on_the_fem_plant(fem):

@@ -167,7 +167,8 @@ def cmd_bode(args) -> int:
     omega = frequency_grid(args.fmin, args.fmax, args.n_freq)
     models = _models(vehicle, methods, _parse_keep(args.keep))
     responses, errors = compare_frequency_responses(models, args.input, args.output, omega,
-                                                    damping=args.damping, hinf=not args.no_hinf)
+                                                    damping=args.damping, hinf=not args.no_hinf,
+                                                    solver=args.solver)
     out = Path(args.out)
     fig = plots.bode_figure(responses, args.input, args.output, errors, args.damping,
                             _units(args.input, args.output), {m: mdl.n_dofs for m, mdl in models.items()})
@@ -413,6 +414,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--n-freq", type=int, default=2000, help="number of frequencies (default: 2000)")
     p.add_argument("--keep", help="retained modes of the reductions (see flexlv modes --help)")
     p.add_argument("--no-hinf", action="store_true", help="skip the H-infinity norms (slycot)")
+    p.add_argument("--solver", default="modal", choices=("modal", "python-control"),
+                   help="modal superposition (default) or control.frequency_response (cross-check)")
     p.add_argument("--out", default="bode.png", help="PNG path; the CSV is written beside it (default: bode.png)")
     _add_format(p)
     p.set_defaults(func=cmd_bode)

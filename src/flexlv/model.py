@@ -163,14 +163,10 @@ class StructuralModel:
             lam, vec = lam[:n_modes], vec[:, :n_modes]
         else:
             lam, vec = _sparse_lowest_modes(self.K, self.M, n_modes)
-        n_rigid = int(np.sum(lam < rigid_tol * omega2_scale(self.K, self.M)))
-        lam = lam.copy()
-        vec = vec.copy()
-        lam[:n_rigid] = 0.0
-        labels = [f"mode{k + 1}" for k in range(lam.size)]
         rigid = self.rigid_body_modes()
+        lam, vec, n_rigid = split_rigid(lam, vec, self.M, rigid, rigid_tol * omega2_scale(self.K, self.M))
+        labels = [f"mode{k + 1}" for k in range(lam.size)]
         if n_rigid == 3 and rigid is not None:
-            vec[:, :3] = rigid
             labels[:3] = RIGID_LABELS
         basis = ModalBasis(freq_rad=np.sqrt(np.maximum(lam, 0.0)), shapes=vec, n_rigid=n_rigid,
                            rigid_tol=float(rigid_tol), labels=tuple(labels))
@@ -238,6 +234,40 @@ class StructuralModel:
         return np.asarray(self.recovery @ q)
 
 
+def split_rigid(lam: np.ndarray, vec: np.ndarray, M, rigid: np.ndarray | None,
+                lam_tol: float) -> tuple[np.ndarray, np.ndarray, int]:
+    """Classify the rigid modes of an eigen-solution and clean them.
+
+    When the exact rigid shapes ``rigid`` (mass-normalised, mutually
+    mass-orthogonal) are known, the rigid modes are the computed modes lying
+    in their span (M-projection > 1/2): a test on shapes, robust where the
+    rigid modes' round-off in omega^2 approaches the first elastic omega^2
+    (refined meshes, where that round-off grows as h^-4).  They are replaced
+    by the exact shapes, the elastic modes are re-orthogonalised against them,
+    and their omega^2 set to 0.  Otherwise a mode is rigid when
+    ``omega^2 < lam_tol``.
+
+    Returns
+    -------
+    lam, vec, n_rigid
+    """
+    lam = lam.copy()
+    vec = vec.copy()
+    n_rigid = int(np.sum(lam < lam_tol))
+    if rigid is not None and rigid.shape[1] and lam.size >= rigid.shape[1]:
+        proj = rigid.T @ (M @ vec)
+        in_span = np.sum(proj**2, axis=0) > 0.5
+        k = rigid.shape[1]
+        if in_span.sum() == k and np.all(in_span[:k]):
+            n_rigid = k
+            vec[:, :k] = rigid
+            e = vec[:, k:]
+            e -= rigid @ proj[:, k:]
+            vec[:, k:] = e / np.sqrt(np.einsum("ij,ij->j", e, M @ e))
+    lam[:n_rigid] = 0.0
+    return lam, vec, n_rigid
+
+
 def omega2_scale(K, M) -> float:
     """Largest diagonal ratio K_ii / M_ii ((rad/s)^2): the scale of the model's top omega^2."""
     kd = K.diagonal() if sp.issparse(K) else np.diag(K)
@@ -275,17 +305,23 @@ def _dense_modes(K, M) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _sparse_lowest_modes(K, M, n_modes: int) -> tuple[np.ndarray, np.ndarray]:
-    """Lowest modes of a large sparse pencil by shift-invert Lanczos (ARPACK via scipy).
+    """Lowest modes of a large sparse pencil: shift-invert Lanczos, then Rayleigh-Ritz.
 
-    A small negative shift keeps K - sigma M non-singular with rigid modes;
-    its size (1e-8 of the omega^2 scale) was chosen for accuracy of the low
-    elastic modes on refined meshes, where round-off grows as h^-4.
+    ARPACK (scipy's ``eigsh``) in shift-invert mode finds the subspace; a
+    small negative shift (1e-8 of the omega^2 scale) keeps ``K - sigma M``
+    non-singular with rigid modes.  On refined meshes the Lanczos eigenvalues
+    carry round-off growing as h^-4 (0.3 % on the first mode of the 100x
+    refined vehicle), while Rayleigh quotients of the same vectors do not, so
+    the eigenvalues are re-solved on the subspace (``V^T K V``, ``V^T M V``):
+    1e-5 there, and monotone under refinement.
     """
     Kc = sp.csc_matrix(K)
     Mc = sp.csc_matrix(M)
     sigma = -1e-8 * omega2_scale(Kc, Mc)
-    lam, vec = spla.eigsh(Kc, k=n_modes, M=Mc, sigma=sigma, which="LM")
-    order = np.argsort(lam)
-    lam, vec = lam[order], vec[:, order]
+    _, V = spla.eigsh(Kc, k=n_modes, M=Mc, sigma=sigma, which="LM")
+    Kr = V.T @ (Kc @ V)
+    Mr = V.T @ (Mc @ V)
+    lam, Y = sla.eigh(0.5 * (Kr + Kr.T), 0.5 * (Mr + Mr.T))
+    vec = V @ Y
     vec = vec / np.sqrt(np.einsum("ij,ij->j", vec, Mc @ vec))
     return lam, vec

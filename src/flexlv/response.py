@@ -69,8 +69,12 @@ class FrfError:
 
 
 def frf_error(ref: control.FrequencyResponseData, other: control.FrequencyResponseData, method: str,
-              ref_sys: control.StateSpace | None = None, sys: control.StateSpace | None = None) -> FrfError:
-    """Compare ``other`` with the reference FRF (same frequency grid)."""
+              ref_sys: control.StateSpace | None = None, sys: control.StateSpace | None = None,
+              ref_hinf: float | None = None) -> FrfError:
+    """Compare ``other`` with the reference FRF (same frequency grid).
+
+    ``ref_hinf`` (the reference's own H-infinity norm) is computed when not given.
+    """
     H0 = np.asarray(ref.complex).ravel()
     H = np.asarray(other.complex).ravel()
     if H.shape != H0.shape:
@@ -80,12 +84,12 @@ def frf_error(ref: control.FrequencyResponseData, other: control.FrequencyRespon
     hd = hr = None
     if ref_sys is not None and sys is not None:
         hd = float(control.norm(sys - ref_sys, p="inf"))
-        hr = hd / float(control.norm(ref_sys, p="inf"))
+        hr = hd / (ref_hinf if ref_hinf is not None else float(control.norm(ref_sys, p="inf")))
     return FrfError(method, float(peak), med, hd, hr)
 
 
 def compare_frequency_responses(models: dict, input: str, output: str, omega: np.ndarray,
-                                damping=0.02, hinf: bool = True):
+                                damping=0.02, hinf: bool = True, solver: str = "modal"):
     """FRFs of every model on one path, and each reduced model's error against the FEM.
 
     Parameters
@@ -100,6 +104,9 @@ def compare_frequency_responses(models: dict, input: str, output: str, omega: np
         Modal damping ratio of the flexible plants.
     hinf : bool
         Also compute the H-infinity norms (slycot; about a second per model).
+    solver : {"modal", "python-control"}
+        Modal superposition (:func:`~flexlv.modal_response.modal_frf`,
+        default) or python-control's ``frequency_response`` on the plant.
 
     Returns
     -------
@@ -107,18 +114,26 @@ def compare_frequency_responses(models: dict, input: str, output: str, omega: np
         Method -> ``control.FrequencyResponseData``.
     errors : list of FrfError
     """
+    from .modal_response import modal_frf
+    if solver not in ("modal", "python-control"):
+        raise FlexlvError(f"solver must be 'modal' or 'python-control', got {solver!r}")
     systems, responses = {}, {}
     for m, model in models.items():
         mp = modal_plant(model, [input], [output], damping, rigid_body=False).pruned()
         systems[m] = mp.to_statespace(name=m)
-        responses[m] = control.frequency_response(systems[m], omega)
+        if solver == "modal":
+            responses[m] = control.FrequencyResponseData(modal_frf(mp, omega), omega, name=m,
+                                                         inputs=[input], outputs=[output])
+        else:
+            responses[m] = control.frequency_response(systems[m], omega)
     errors = []
     if "fem" in models:
+        ref_hinf = float(control.norm(systems["fem"], p="inf")) if hinf else None
         for m in models:
             if m == "fem":
                 continue
             errors.append(frf_error(responses["fem"], responses[m], m,
-                                    systems["fem"] if hinf else None, systems[m] if hinf else None))
+                                    systems["fem"] if hinf else None, systems[m] if hinf else None, ref_hinf))
     return responses, errors
 
 

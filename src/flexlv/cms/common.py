@@ -14,7 +14,7 @@ import scipy.sparse.linalg as spla
 from ..errors import FlexlvError
 from ..fem.assembly import PartsFE
 from ..fem.component import BeamComponent
-from ..model import DENSE_LIMIT, StructuralModel, omega2_scale
+from ..model import DENSE_LIMIT, StructuralModel, omega2_scale, split_rigid
 
 __all__ = ["ReducedModel", "resolve_retained", "ComponentModes", "component_free_modes",
            "fixed_interface_modes", "residual_flexibility", "METHODS", "RIGID_TOL_PART"]
@@ -148,12 +148,8 @@ def component_free_modes(comp: BeamComponent, request) -> ComponentModes:
         k = int(request)
         from ..model import _sparse_lowest_modes
         lam, vec = _sparse_lowest_modes(comp.K, comp.M, k)
-    n_rigid = int(np.sum(lam < RIGID_TOL_PART * omega2_scale(comp.K, comp.M)))
-    lam = lam.copy()
-    vec = vec.copy()
-    if n_rigid == 3:
-        vec[:, :3] = _rigid_shapes(comp)
-    lam[:n_rigid] = 0.0
+    lam, vec, n_rigid = split_rigid(lam, vec, comp.M, _rigid_shapes(comp),
+                                    RIGID_TOL_PART * omega2_scale(comp.K, comp.M))
     if n <= DENSE_LIMIT:
         return ComponentModes(lam[:k], vec[:, :k], min(n_rigid, k), lam[k:], vec[:, k:])
     return ComponentModes(lam[:k], vec[:, :k], min(n_rigid, k))
