@@ -204,14 +204,20 @@ def modal_forced_response(model, T, U, inputs=None, outputs=None, damping=None, 
 
 
 def modal_frf(mp: ModalPlant, omega: np.ndarray) -> np.ndarray:
-    """Complex FRF (n_outputs, n_inputs, n_freq) by modal superposition, O(modes) per frequency."""
+    """Complex FRF (n_outputs, n_inputs, n_freq) by modal superposition, O(modes) per frequency.
+
+    ``H(jw) = (jw)^order C diag(1 / (omega_i^2 - w^2 + j w c_i)) B``; the modal
+    residues ``C_oi B_ij`` are formed once and applied to the real and
+    imaginary parts of the modal receptances by two real matrix products.
+    """
     omega = np.asarray(omega, dtype=float)
     s = 1j * omega
-    den = mp.freq_rad[:, None] ** 2 + mp.damp[:, None] * s[None, :] + s[None, :] ** 2  # (modes, freq)
     # rigid modes of the free-flying plant: a double pole at s = 0 (infinite at omega = 0, as it is)
-    G = np.einsum("om,mf,mi->oif", mp.C, 1.0 / den, mp.B)
-    power = s[None, None, :] ** mp.order[:, None, None]
-    return G * power
+    R = 1.0 / (mp.freq_rad[:, None] ** 2 + mp.damp[:, None] * s[None, :] + s[None, :] ** 2)  # (modes, freq)
+    n_out, n_in = mp.C.shape[0], mp.B.shape[1]
+    residues = (mp.C[:, None, :] * mp.B.T[None, :, :]).reshape(n_out * n_in, -1)  # (o*i, modes)
+    G = (residues @ R.real + 1j * (residues @ R.imag)).reshape(n_out, n_in, omega.size)
+    return G * (s[None, None, :] ** mp.order[:, None, None])
 
 
 def modal_frequency_response(model, omega, inputs=None, outputs=None, damping=None, rigid_body: bool = True,
@@ -230,7 +236,7 @@ def modal_frequency_response(model, omega, inputs=None, outputs=None, damping=No
     -------
     control.FrequencyResponseData
     """
-    mp = modal_plant(model, inputs, outputs, damping, rigid_body, n_modes)
+    mp = modal_plant(model, inputs, outputs, damping, rigid_body, n_modes).pruned()
     omega = np.asarray(omega, dtype=float)
     if omega.ndim != 1 or np.any(~np.isfinite(omega)) or np.any(omega < 0):
         raise FlexlvError("omega must be a 1-D array of non-negative frequencies (rad/s)")

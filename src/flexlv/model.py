@@ -31,8 +31,11 @@ __all__ = ["StructuralModel", "ModalBasis", "RIGID_TOL", "DENSE_LIMIT", "RIGID_L
 #: above the rigid modes' round-off (~1e-6); for the 100x refined FEM it is 8
 #: against a round-off below 1.
 RIGID_TOL = 1e-12
-#: Models with more coordinates than this use sparse shift-invert Lanczos.
-DENSE_LIMIT = 3000
+#: Models (and parts) with more coordinates than this use sparse shift-invert
+#: Lanczos for their lowest modes; below it all modes are computed densely
+#: (the paper's parts and FEM, where the residual flexibility is formed
+#: from the deleted modes exactly as the paper writes it).
+DENSE_LIMIT = 1000
 #: Names of the rigid-body modes, in order.
 RIGID_LABELS = ("rigid_axial", "rigid_transverse", "rigid_pitch")
 
