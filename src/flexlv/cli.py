@@ -187,7 +187,7 @@ def cmd_bode(args) -> int:
     rows = [[float(omega[k] / (2 * np.pi))] + [float(c[k]) for c in cols] for k in range(omega.size)]
     csv_path = out.with_suffix(".csv")
     _write_text(csv_path, csv_text(headers, rows))
-    err_headers = ["method", "peak-normalised error", "median rel. |H| error", "H-inf of difference",
+    err_headers = ["method", "peak-normalised error", "median rel. magnitude error", "H-inf of difference",
                    "H-inf relative"]
     err_rows = [[e.method, e.peak_normalised_error, e.median_rel_mag_error,
                  float("nan") if e.hinf_diff is None else e.hinf_diff,
@@ -370,6 +370,17 @@ def cmd_response(args) -> int:
     return 0
 
 
+def cmd_reproduce(args) -> int:
+    import time
+    from .report import reproduce
+    vehicle = _vehicle(args)
+    t0 = time.perf_counter()
+    print(f"flexlv reproduce: {vehicle.name} -> {args.out}", flush=True)
+    path = reproduce(vehicle, args.out, progress=lambda s: print(f"  {s}", flush=True), hinf=not args.no_hinf)
+    print(f"done in {time.perf_counter() - t0:.1f} s; report: {path}")
+    return 0
+
+
 # ------------------------------------------------------------------ parser
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
@@ -381,6 +392,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"flexlv {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
+
+    p = sub.add_parser("reproduce", help="rebuild the paper's results into a report (the main job)",
+                       description="Rebuild Table 1 and Figs. 3, 4, 7, 9, 10, 11 of the paper, with CSV tables, "
+                                   "into report.md and a self-contained report.html.")
+    _add_vehicle(p)
+    p.add_argument("--out", default="flexlv-report", help="report folder (default: ./flexlv-report)")
+    p.add_argument("--no-hinf", action="store_true", help="skip the H-infinity norms (slycot)")
+    p.set_defaults(func=cmd_reproduce)
 
     p = sub.add_parser("modes", help="natural frequencies of the FEM and the reduced models (Table 1)",
                        description="Print the first N natural frequencies (Hz) of a model; with several "
@@ -467,6 +486,8 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    import matplotlib
+    matplotlib.use("Agg")  # the command line only writes files
     try:
         return int(args.func(args) or 0)
     except FlexlvError as exc:

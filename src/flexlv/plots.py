@@ -6,11 +6,8 @@ returned, with units, legends and titles.
 
 from __future__ import annotations
 
-import matplotlib
-
-matplotlib.use("Agg")  # files only; notebooks switch back with %matplotlib inline
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
 __all__ = ["frequency_ratio_figure", "convergence_figure", "bode_figure", "pitch_figure", "flight_angles_figure",
            "distances_figure", "deflection_figure", "stations_figure", "METHOD_STYLE", "save"]

@@ -1,0 +1,291 @@
+"""``flexlv reproduce``: rebuild every result of the paper into one report folder.
+
+The report is assembled as a list of blocks (headings, text, tables, figures)
+rendered twice: Markdown (``report.md``) and a self-contained HTML page with
+the figures inlined (``report.html``).  It is written into a temporary folder
+beside the target and moved into place only when complete, so a failure
+halfway never leaves a report that looks finished.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import platform
+import shutil
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .errors import FlexlvError
+
+__all__ = ["reproduce", "Report"]
+
+REPORT_MARKER = "report.md"
+
+
+@dataclass
+class Report:
+    """Blocks of a report: ``("h", level, text)``, ``("p", text)``, ``("table", headers, rows)``,
+    ``("img", filename, caption)``."""
+
+    title: str
+    blocks: list = field(default_factory=list)
+
+    def h(self, text: str, level: int = 2):
+        self.blocks.append(("h", level, text))
+
+    def p(self, text: str):
+        self.blocks.append(("p", text))
+
+    def table(self, headers, rows, digits: int = 6):
+        from .tables import fmt
+        self.blocks.append(("table", list(headers), [[fmt(v, digits) for v in r] for r in rows]))
+
+    def img(self, filename: str, caption: str):
+        self.blocks.append(("img", filename, caption))
+
+    def markdown(self) -> str:
+        out = [f"# {self.title}", ""]
+        for b in self.blocks:
+            if b[0] == "h":
+                out += ["#" * b[1] + " " + b[2], ""]
+            elif b[0] == "p":
+                out += [b[1], ""]
+            elif b[0] == "table":
+                out.append("| " + " | ".join(b[1]) + " |")
+                out.append("|" + "|".join("---" for _ in b[1]) + "|")
+                out += ["| " + " | ".join(r) + " |" for r in b[2]]
+                out.append("")
+            elif b[0] == "img":
+                out += [f"![{b[2]}]({b[1]})", "", f"*{b[2]}*", ""]
+        return "\n".join(out)
+
+    def html(self, folder: Path) -> str:
+        body = [f"<h1>{html.escape(self.title)}</h1>"]
+        for b in self.blocks:
+            if b[0] == "h":
+                body.append(f"<h{b[1]}>{html.escape(b[2])}</h{b[1]}>")
+            elif b[0] == "p":
+                body.append(f"<p>{html.escape(b[1])}</p>")
+            elif b[0] == "table":
+                head = "".join(f"<th>{html.escape(h)}</th>" for h in b[1])
+                rows = "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in b[2])
+                body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
+            elif b[0] == "img":
+                data = base64.b64encode((folder / b[1]).read_bytes()).decode("ascii")
+                body.append(f'<figure><img src="data:image/png;base64,{data}" alt="{html.escape(b[2])}">'
+                            f"<figcaption>{html.escape(b[2])}</figcaption></figure>")
+        style = ("body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.45}"
+                 "table{border-collapse:collapse;margin:1em 0;font-size:0.85em}"
+                 "td,th{border:1px solid #bbb;padding:2px 6px;text-align:right}"
+                 "img{max-width:100%}figcaption{font-style:italic;font-size:0.9em}")
+        return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(self.title)}</title>"
+                f"<style>{style}</style></head><body>{''.join(body)}</body></html>")
+
+
+def _versions() -> list[list[str]]:
+    import control
+    import matplotlib
+    import scipy
+    from . import __version__
+    try:
+        import slycot
+        sly = getattr(slycot, "__version__", "installed")
+    except ImportError:  # pragma: no cover - slycot is a dependency
+        sly = "not installed"
+    return [["flexlv", __version__], ["python", platform.python_version()], ["numpy", np.__version__],
+            ["scipy", scipy.__version__], ["control", control.__version__], ["slycot", sly],
+            ["matplotlib", matplotlib.__version__]]
+
+
+def _write_csv(folder: Path, name: str, headers, rows) -> None:
+    from .tables import csv_text
+    (folder / name).write_text(csv_text(headers, rows))
+
+
+def _check_target(out: Path) -> None:
+    if out.exists() and not out.is_dir():
+        raise FlexlvError(f"--out {out} exists and is not a folder; choose another --out")
+    if out.exists() and any(out.iterdir()) and not (out / REPORT_MARKER).exists():
+        raise FlexlvError(f"--out {out} is a non-empty folder that holds no flexlv report; "
+                          f"refusing to replace it: choose an empty or new folder")
+    parent = out.resolve().parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        probe = tempfile.NamedTemporaryFile(dir=parent, prefix=".flexlv-probe-", delete=True)
+        probe.close()
+    except OSError as exc:
+        raise FlexlvError(f"cannot write into {parent}: {exc.strerror or exc}; choose a writable --out") from None
+
+
+def reproduce(vehicle, out: str | Path = "flexlv-report", progress: Callable[[str], None] | None = None,
+              hinf: bool = True) -> Path:
+    """Rebuild the paper's results (Table 1, Figs. 3, 4, 7, 9, 10, 11) into ``out``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    out : path
+        Report folder; replaced if it holds an earlier report.
+    progress : callable, optional
+        Called with one line per finished stage.
+    hinf : bool
+        Include the H-infinity norms of the FRF errors (slycot).
+
+    Returns
+    -------
+    Path
+        The report's ``report.html``.
+    """
+    out = Path(out)
+    _check_target(out)
+    say = progress or (lambda s: None)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.resolve().parent))
+    try:
+        _build(vehicle, tmp, say, hinf)
+        if out.exists():
+            shutil.rmtree(out)
+        tmp.rename(out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out / "report.html"
+
+
+def _build(vehicle, folder: Path, say, hinf: bool) -> None:
+    from . import plots
+    from .cms.reduce import ALL_METHODS, build_model
+    from .comparison import compare_frequencies, convergence_study
+    from .response import compare_frequency_responses, flight_response, frequency_grid
+    from .trajectory import ascent
+
+    rep = Report(f"flexlv reproduction of the strap-on launch vehicle paper: {vehicle.name}")
+    clock = time.perf_counter()
+
+    def stage(name: str) -> None:
+        nonlocal clock
+        now = time.perf_counter()
+        say(f"{name} ({now - clock:.2f} s)")
+        clock = now
+
+    rep.p("Every number and figure below was computed by flexlv when this report was written. "
+          "Published Table 1 values are not reproduced here; the FEM of this toolbox is the reference of "
+          "the ratio omega'/omega_0.")
+
+    # 1. models -----------------------------------------------------------
+    models = {m: build_model(vehicle, m) for m in ALL_METHODS}
+    stage("FE model and the three reductions")
+    rep.h("1. Models")
+    size_rows = [[m, models[m].n_dofs, models[m].details.get("size_rule", "independent FE DoFs after the joints")]
+                 for m in ALL_METHODS]
+    rep.table(["model", "DoFs", "why this size"], size_rows)
+    _write_csv(folder, "model_sizes.csv", ["model", "dofs", "size_rule"], size_rows)
+
+    # 2. Table 1 and Fig. 3 -------------------------------------------------
+    cmp = compare_frequencies(vehicle, ALL_METHODS, 30, models=models)
+    headers = ["mode", "FEM (Hz)"]
+    for m in ALL_METHODS[1:]:
+        headers += [f"{m} (Hz)", f"{m} ratio"]
+    rows = []
+    for k in range(30):
+        row = [k + 1, float(cmp.natural_freq["fem"][k])]
+        for m in ALL_METHODS[1:]:
+            row += [float(cmp.natural_freq[m][k]), float(cmp.ratio(m)[k])]
+        rows.append(row)
+    _write_csv(folder, "table1_frequencies.csv", headers, rows)
+    plots.save(plots.frequency_ratio_figure(cmp), folder / "fig3_frequency_ratio.png")
+    rep.h("2. Natural frequencies (Table 1) and frequency ratio (Fig. 3)")
+    rep.table(headers, rows, digits=8)
+    err_rows = []
+    for m in ALL_METHODS[1:]:
+        e = np.abs(cmp.ratio(m)[3:] - 1)
+        err_rows.append([m, cmp.dofs[m], float(e.max()), float(np.median(e)), int(np.argmax(e)) + 4])
+    rep.table(["method", "DoFs", "max |ratio - 1|", "median |ratio - 1|", "worst mode"], err_rows, digits=3)
+    _write_csv(folder, "frequency_errors.csv", ["method", "dofs", "max_rel_error", "median_rel_error", "worst_mode"],
+               err_rows)
+    rep.img("fig3_frequency_ratio.png", "Fig. 3: omega'/omega_0 of the three synthesis methods, and zoom.")
+    stage("Table 1 and Fig. 3")
+
+    study = convergence_study(vehicle, n_modes=30)
+    conv_rows = [[r["method"], " ".join(f"{k}={v}" for k, v in r["retained"].items()), r["dofs"],
+                  r["max_rel_error"], r["median_rel_error"]] for r in study.rows]
+    _write_csv(folder, "convergence.csv", ["method", "retained", "dofs", "max_rel_error", "median_rel_error"], conv_rows)
+    plots.save(plots.convergence_figure(study), folder / "convergence.png")
+    rep.h("3. Convergence with retained modes")
+    rep.p("Each part keeps the same fraction of its DoFs as component modes; the double-compatible method is "
+          "capped at its largest admissible set (B Psi_d non-singular).")
+    rep.table(["method", "retained", "DoFs", "max rel. error", "median rel. error"], conv_rows, digits=3)
+    rep.img("convergence.png", "Frequency error over the first 30 elastic modes against model size.")
+    stage("convergence study")
+
+    # 3. Fig. 4 --------------------------------------------------------------
+    rep.h("4. Frequency responses (Fig. 4)")
+    omega = frequency_grid(0.5, 200.0, 2000)
+    frf_rows = []
+    for output in ("w_cg", "w_nose"):
+        responses, errors = compare_frequency_responses(models, "delta", output, omega, damping=0.02, hinf=hinf)
+        fname = f"fig4_bode_delta_{output}.png"
+        plots.save(plots.bode_figure(responses, "delta", output, errors, 0.02, "m/rad",
+                                     {m: models[m].n_dofs for m in models}), folder / fname)
+        for e in errors:
+            frf_rows.append(["delta", output, e.method, e.peak_normalised_error, e.median_rel_mag_error,
+                             float("nan") if e.hinf_rel is None else e.hinf_rel])
+        rep.img(fname, f"Fig. 4: gimbal angle delta to {output}, flexible plants, 2 % modal damping.")
+    frf_headers = ["input", "output", "method", "peak-normalised error", "median rel. magnitude error", "H-inf relative"]
+    rep.table(frf_headers, frf_rows, digits=3)
+    rep.p("peak-normalised error = max|H - H0| / max|H0| over 0.5-200 Hz; H-inf relative = ||G - G0||_inf / "
+          "||G0||_inf over all frequencies (slycot AB13DD via control.norm).")
+    _write_csv(folder, "frf_errors.csv", frf_headers, frf_rows)
+    stage("Fig. 4 frequency responses")
+
+    # 4. trajectory -----------------------------------------------------------
+    traj = ascent(vehicle=vehicle)
+    plots.save(plots.pitch_figure(traj), folder / "fig7_pitch.png")
+    plots.save(plots.flight_angles_figure(traj), folder / "fig9_gamma_delta.png")
+    plots.save(plots.distances_figure(traj), folder / "fig11_distances.png")
+    from .cli import TRAJ_HEADERS, trajectory_rows
+    trows = trajectory_rows(traj, sorted(set(list(vehicle.pitch_program.times_s) + [float(traj.t[-1])])))
+    _write_csv(folder, "trajectory_160s.csv", TRAJ_HEADERS, trows)
+    rep.h("5. Ascent trajectory (Figs. 7, 9, 11)")
+    p = traj.parameters
+    rep.p(f"Point mass m = {p.mass_kg:g} kg, thrust F = {p.thrust_N:g} N, flat Earth, no drag, "
+          f"g = {p.gravity_m_s2:g} m/s^2 (the paper does not print g).")
+    rep.table(TRAJ_HEADERS, trows)
+    for f, c in (("fig7_pitch.png", "Fig. 7: pitch program."), ("fig9_gamma_delta.png", "Fig. 9: gamma and delta."),
+                 ("fig11_distances.png", "Fig. 11: downrange and altitude.")):
+        rep.img(f, c)
+    stage("trajectory, Figs. 7, 9, 11")
+
+    # 5. flight response ------------------------------------------------------
+    responses = {m: flight_response(models[m], traj, solver="modal") for m in ALL_METHODS}
+    plots.save(plots.deflection_figure(responses), folder / "fig10_deflection.png")
+    plots.save(plots.stations_figure(responses["fem"]), folder / "stations.png")
+    from .cli import response_summary
+    sh, srows = response_summary(responses)
+    _write_csv(folder, "peak_deflections.csv", sh, srows)
+    rep.h("6. Elastic response in flight (Fig. 10)")
+    rep.p("The thrust of every engine, inclined by delta(t), drives the flexible plant of each model (rigid-body "
+          "motion removed, Eqs. 28-32; 1 % modal damping; 1 ms step, exact modal solver). w_cg is the transverse "
+          "elastic deflection of the core at the mass-centre station z = "
+          f"{vehicle.mass_centre_z_m:.2f} m, relative to the rigid-body (mean-axis) motion. Eq. (27) applied to the "
+          "elastic field, wbar_vehicle, is zero by construction (the elastic field is mass-orthogonal to the rigid "
+          "translation): the mass centre itself follows the point-mass trajectory, and what Fig. 10 can show is "
+          "the structure's deflection at the mass-centre station.")
+    rep.table(sh, srows, digits=4)
+    rep.img("fig10_deflection.png", "Fig. 10: elastic deflection at the mass-centre station, and zoom on [120, 130] s.")
+    rep.img("stations.png", "Elastic deflection at the stations (FEM) and axial shortening of the core.")
+    stage("flight responses, Fig. 10")
+
+    rep.h("7. Software")
+    vers = _versions()
+    rep.table(["package", "version"], vers)
+    _write_csv(folder, "versions.csv", ["package", "version"], vers)
+    (folder / "report.md").write_text(rep.markdown())
+    (folder / "report.html").write_text(rep.html(folder))
+    stage("report written")
