@@ -114,3 +114,60 @@ def test_poles_json(capsys):
     assert m["natural_freq_hz"] == pytest.approx(6.2575, abs=1e-3) and m["damping_ratio"] == pytest.approx(0.01)
     wn = 2 * 3.141592653589793 * m["natural_freq_hz"]
     assert m["pole"][0] == pytest.approx(-0.01 * wn) and data["dc_gain"]["outputs"] == ["w_nose"]
+
+
+def test_margins_json_shape_and_exit_codes(capsys):
+    code, out, _ = run(capsys, "margins", "--format", "json")
+    data = json.loads(out)
+    assert code == 0 and data["closed_loop_stable"] is True
+    assert set(data["rigid"]) == {"gain_margin_db", "phase_margin_deg", "delay_margin_s"}
+    assert {m["stabilised_by"] for m in data["modes"]} <= {"gain", "phase"}
+    assert set(data["modes"][0]) == {"freq_hz", "stabilised_by", "loop_gain_db", "phase_margin_deg"}
+    code, out, _ = run(capsys, "margins", "--no-filter", "--format", "json")
+    assert json.loads(out)["closed_loop_stable"] is False
+    # a design that misses its targets exits 1
+    code, out, _ = run(capsys, "margins", "--crossover", "6")
+    assert code == 1 and "NOT met" in out
+
+
+def test_margins_table_and_plot(tmp_path, capsys):
+    png = tmp_path / "loop.png"
+    code, out, _ = run(capsys, "margins", "--method", "fem", "--plot", str(png))
+    assert code == 0 and "gain margin (dB)" in out and "stabilised by" in out and png.exists()
+
+
+@pytest.mark.parametrize("argv,msg", [
+    (("margins", "--sensor-z", "70"), "outside the vehicle's main part"),
+    (("margins", "--actuator-bandwidth", "0"), "actuator bandwidth must be positive"),
+    (("margins", "--bending-damping", "-0.1"), "--bending-damping must be >= 0"),
+])
+def test_margins_bad_input(capsys, argv, msg):
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and msg in err
+
+
+def test_attitude_study_writes_everything(tmp_path, capsys):
+    code, out, _ = run(capsys, "attitude", "--out", str(tmp_path), "--dt", "0.005", "--format", "json")
+    data = json.loads(out)
+    assert code == 0 and data["targets_met"] and data["robustness"]["cases"] == 27
+    assert data["margins_without_filter"]["closed_loop_stable"] is False
+    for f in ("loop_filtered.png", "loop_unfiltered.png", "poles.png", "closed_loop_flight.png", "robustness.png",
+              "robustness.csv", "attitude.json"):
+        assert (tmp_path / f).exists(), f
+
+
+def test_trajectory_and_response_commands(tmp_path, capsys):
+    code, out, _ = run(capsys, "trajectory", "--out", str(tmp_path / "t"), "--format", "json")
+    final = json.loads(out)["final"]
+    assert code == 0 and final["t_s"] == 160.0 and 155 < final["x_km"] < 165
+    for f in ("fig7_pitch.png", "fig9_gamma_delta.png", "fig11_distances.png", "trajectory.csv"):
+        assert (tmp_path / "t" / f).exists()
+    code, out, _ = run(capsys, "response", "--methods", "fem,double-compatible", "--dt", "0.01",
+                       "--out", str(tmp_path / "r"), "--format", "json")
+    data = json.loads(out)
+    assert code == 0 and {s["method"] for s in data["summary"]} == {"fem", "double-compatible"}
+    assert (tmp_path / "r" / "fig10_deflection.png").exists()
+    code, _, err = run(capsys, "response", "--dt", "-1", "--out", str(tmp_path / "r2"))
+    assert code == 2 and "time step must be positive" in err
+    code, _, err = run(capsys, "trajectory", "--dt", "0", "--out", str(tmp_path / "t2"))
+    assert code == 2 and "--dt must be a positive" in err

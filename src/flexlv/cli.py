@@ -381,6 +381,153 @@ def cmd_reproduce(args) -> int:
     return 0
 
 
+def _attitude_setup(args):
+    from .attitude import Actuator, DesignTargets, design_autopilot, pitch_plant
+    vehicle = _vehicle(args)
+    model = _models(vehicle, [args.method], _parse_keep(getattr(args, "keep", None)))[args.method]
+    if args.bending_damping < 0:
+        raise FlexlvError(f"--bending-damping must be >= 0, got {args.bending_damping:g}")
+    plant = pitch_plant(model, args.sensor_z, bending_damping=args.bending_damping)
+    actuator = Actuator(bandwidth_rad_s=args.actuator_bandwidth, damping=args.actuator_damping, delay_s=args.delay)
+    ap = design_autopilot(plant, crossover_rad_s=args.crossover, actuator=actuator)
+    if args.no_filter:
+        ap = ap.without_filter()
+    return vehicle, model, plant, ap, DesignTargets(bending_max_hz=args.bending_max_hz)
+
+
+def _margin_rows(rep):
+    rows = []
+    for m in rep.modes:
+        rows.append([round(m["freq_hz"], 4), m["label"], m["stabilised_by"], m["loop_gain_db"],
+                     float("nan") if m["phase_margin_deg"] is None else m["phase_margin_deg"],
+                     "yes" if m["meets_target"] else "NO"])
+    return rows
+
+
+def cmd_margins(args) -> int:
+    from . import plots
+    from .attitude import loop_frequency_response, margin_grid, margins
+    from .tables import format_table
+    _, model, plant, ap, targets = _attitude_setup(args)
+    rep = margins(plant, ap, targets)
+    if args.plot:
+        omega = margin_grid(plant)
+        fig = plots.loop_figure(omega, loop_frequency_response(plant, ap, omega), rep,
+                                f"Attitude loop, {args.method} model, sensors at z = {args.sensor_z:g} m"
+                                f"{', no bending filter' if args.no_filter else ''}")
+        try:
+            plots.save(fig, Path(args.plot))
+        except OSError as exc:
+            raise FlexlvError(f"cannot write {args.plot}: {exc.strerror or exc}") from None
+    if args.format == "json":
+        out = rep.to_json()
+        out["targets_met"] = rep.targets_met
+        print(json.dumps(out, indent=2, default=lambda x: None))
+        return 0 if rep.targets_met or args.no_filter else 1
+    r = rep.rigid
+    t = rep.targets
+    print(f"Attitude loop of the {args.method} model ({plant.n_bending} bending modes seen), sensors at "
+          f"z = {args.sensor_z:g} m, PD crossover {args.crossover:g} rad/s, "
+          f"{'no bending filter' if args.no_filter else 'bending filter: ' + ', '.join(f'{f.kind} {f.freq_hz:.2f} Hz' for f in ap.filters)}")
+    print(format_table(["rigid-body margin", "value", "target"], [
+        ["gain margin (dB)", r["gain_margin_db"], f">= {t.gain_margin_db:g}"],
+        ["phase margin (deg)", r["phase_margin_deg"], f">= {t.phase_margin_deg:g}"],
+        ["delay margin (s)", r["delay_margin_s"], f">= {t.delay_margin_s:g}"],
+        ["crossover (rad/s)", r["crossover_rad_s"], "-"]], digits=4))
+    print(f"\nBending modes up to {t.bending_max_hz:g} Hz (gain-stabilised: >= {t.bending_gain_margin_db:g} dB "
+          f"below 0 dB; phase-stabilised: >= {t.bending_phase_margin_deg:g} deg):")
+    print(format_table(["freq (Hz)", "mode", "stabilised by", "loop gain (dB)", "phase margin (deg)", "meets target"],
+                       _margin_rows(rep), digits=4))
+    print(f"\nclosed loop {'STABLE' if rep.closed_loop_stable else 'UNSTABLE'} (largest pole real part "
+          f"{rep.max_pole_real:.3g} 1/s); targets {'met' if rep.targets_met else 'NOT met'}")
+    return 0 if rep.targets_met or args.no_filter else 1
+
+
+def cmd_attitude(args) -> int:
+    import time
+    import numpy as np
+    from . import plots
+    from .attitude import (closed_loop_flight, closed_loop_poles, loop_frequency_response, margin_grid, margins,
+                           robustness_sweep)
+    from .response import flight_response
+    from .tables import csv_text, format_table
+    from .trajectory import ascent
+    vehicle, model, plant, ap, targets = _attitude_setup(args)
+    out = _out_dir(args.out)
+    t0 = time.perf_counter()
+    rep = margins(plant, ap, targets)
+    rep0 = margins(plant, ap.without_filter(), targets)
+    omega = margin_grid(plant)
+    plots.save(plots.loop_figure(omega, loop_frequency_response(plant, ap, omega), rep,
+                                 f"Attitude loop with bending filter, {args.method}, z = {args.sensor_z:g} m"),
+               out / "loop_filtered.png")
+    plots.save(plots.loop_figure(omega, loop_frequency_response(plant, ap.without_filter(), omega), rep0,
+                                 f"Attitude loop WITHOUT bending filter, {args.method}, z = {args.sensor_z:g} m"),
+               out / "loop_unfiltered.png")
+    plots.save(plots.pole_map_figure({
+        f"without bending filter: {'stable' if rep0.closed_loop_stable else 'UNSTABLE'}": closed_loop_poles(plant, ap.without_filter()),
+        f"with bending filter: {'stable' if rep.closed_loop_stable else 'UNSTABLE'}": closed_loop_poles(plant, ap)},
+        f"Closed-loop poles, sensors at z = {args.sensor_z:g} m ({args.method})"), out / "poles.png")
+    print(f"  margins and pole maps ({time.perf_counter() - t0:.1f} s)", file=sys.stderr, flush=True)
+    t0 = time.perf_counter()
+    traj = ascent(vehicle=vehicle)
+    flight = closed_loop_flight(model, ap, plant, traj, dt_s=args.dt)
+    open_loop = flight_response(model, traj, solver="modal")
+    plots.save(plots.closed_loop_flight_figure(flight, traj, open_loop), out / "closed_loop_flight.png")
+    print(f"  closed-loop flight ({time.perf_counter() - t0:.1f} s)", file=sys.stderr, flush=True)
+    t0 = time.perf_counter()
+    rows = robustness_sweep(model, ap, args.sensor_z, targets=targets)
+    plots.save(plots.robustness_figure(rows), out / "robustness.png")
+    keys = list(rows[0])
+    _write_text(out / "robustness.csv", csv_text(keys, [[r[k] for k in keys] for r in rows]))
+    print(f"  robustness sweep, {len(rows)} cases ({time.perf_counter() - t0:.1f} s)", file=sys.stderr, flush=True)
+
+    def worst(key):
+        return min(rows, key=lambda r: r[key])
+
+    d = flight["deflections"]
+    lab = list(d.output_labels)
+    ol = list(open_loop.output_labels)
+    summary = {
+        "margins": rep.to_json(), "margins_without_filter": rep0.to_json(), "targets_met": rep.targets_met,
+        "flight": {"max_tracking_error_deg": float(np.degrees(np.abs(flight["tracking_error"]).max())),
+                   "max_gimbal_deg": float(np.degrees(np.abs(flight["delta"]).max())),
+                   "paper_max_delta_deg": float(np.degrees(np.abs(traj.delta).max())),
+                   "peak_w_cg_mm": float(np.abs(d.outputs[lab.index("w_cg")]).max() * 1e3),
+                   "peak_w_nose_mm": float(np.abs(d.outputs[lab.index("w_nose")]).max() * 1e3),
+                   "paper_program_peak_w_cg_mm": float(np.abs(open_loop.outputs[ol.index("w_cg")]).max() * 1e3)},
+        "robustness": {"cases": len(rows), "all_stable": all(r["closed_loop_stable"] for r in rows),
+                       "targets_met": sum(r["targets_met"] for r in rows),
+                       "worst_bending_gain_margin": worst("min_bending_gain_margin_db"),
+                       "worst_phase_margin": worst("phase_margin_deg"), "worst_gain_margin": worst("gain_margin_db")},
+    }
+    (out / "attitude.json").write_text(json.dumps(summary, indent=2, default=lambda x: None))
+    if args.format == "json":
+        print(json.dumps(summary, indent=2, default=lambda x: None))
+        return 0
+    f = summary["flight"]
+    print(f"rigid margins: GM {rep.rigid['gain_margin_db']:.1f} dB, PM {rep.rigid['phase_margin_deg']:.1f} deg, "
+          f"DM {rep.rigid['delay_margin_s'] * 1e3:.0f} ms; closed loop with filter "
+          f"{'stable' if rep.closed_loop_stable else 'UNSTABLE'}, without "
+          f"{'stable' if rep0.closed_loop_stable else 'UNSTABLE'} (largest real part {rep0.max_pole_real:.3g} 1/s)")
+    print(f"closed-loop flight: tracking error <= {f['max_tracking_error_deg']:.3f} deg, gimbal <= "
+          f"{f['max_gimbal_deg']:.3f} deg (paper's delta up to {f['paper_max_delta_deg']:.1f} deg); w_cg peak "
+          f"{f['peak_w_cg_mm']:.3f} mm (paper program: {f['paper_program_peak_w_cg_mm']:.2f} mm)")
+    wb = summary["robustness"]["worst_bending_gain_margin"]
+    print(f"robustness: {len(rows)} cases, all stable: {summary['robustness']['all_stable']}, targets met in "
+          f"{summary['robustness']['targets_met']}; worst bending gain margin {wb['min_bending_gain_margin_db']:.1f} dB at "
+          f"frequency x{wb['freq_scale']:g}, damping {wb['bending_damping'] * 100:g} %, effectiveness x{wb['effectiveness']:g}")
+    print(format_table(["freq x", "damping", "effect. x", "GM (dB)", "PM (deg)", "DM (s)", "min bend GM (dB)",
+                        "min bend PM (deg)", "stable", "targets"],
+                       [[r["freq_scale"], r["bending_damping"], r["effectiveness"], r["gain_margin_db"],
+                         r["phase_margin_deg"], r["delay_margin_s"], r["min_bending_gain_margin_db"],
+                         r["min_bending_phase_margin_deg"], r["closed_loop_stable"], r["targets_met"]] for r in rows],
+                       digits=3))
+    print(f"wrote {out}/loop_filtered.png, loop_unfiltered.png, poles.png, closed_loop_flight.png, robustness.png, "
+          f"robustness.csv, attitude.json")
+    return 0
+
+
 # ------------------------------------------------------------------ parser
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
@@ -472,6 +619,35 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="flexlv-response", help="output folder (default: ./flexlv-response)")
     _add_format(p)
     p.set_defaults(func=cmd_response)
+
+    def add_attitude(p):
+        _add_vehicle(p)
+        p.add_argument("--method", default="double-compatible", help="structural model (default: double-compatible)")
+        p.add_argument("--sensor-z", type=float, default=15.0, help="attitude/rate sensor station, m (default: 15)")
+        p.add_argument("--crossover", type=float, default=1.0, help="rigid-body loop frequency, rad/s (default: 1.0)")
+        p.add_argument("--bending-damping", type=float, default=0.005, help="bending modal damping (default: 0.005)")
+        p.add_argument("--actuator-bandwidth", type=float, default=70.0, help="TVC actuator, rad/s (default: 70)")
+        p.add_argument("--actuator-damping", type=float, default=0.7, help="TVC actuator damping (default: 0.7)")
+        p.add_argument("--delay", type=float, default=0.02, help="transport delay, s (default: 0.02)")
+        p.add_argument("--bending-max-hz", type=float, default=100.0, help="bending modes checked up to, Hz (default: 100)")
+        p.add_argument("--no-filter", action="store_true", help="without the bending filter")
+        p.add_argument("--keep", help="retained modes of the reductions")
+
+    p = sub.add_parser("margins", help="attitude-loop stability margins, band by band",
+                       description="Rigid-body gain, phase and delay margins and, for every bending mode, whether "
+                                   "it is gain- or phase-stabilised. Exit status 1 if a target is missed "
+                                   "(with the filter).")
+    add_attitude(p)
+    p.add_argument("--plot", metavar="FILE", help="also write the Bode/Nichols figure (PNG)")
+    _add_format(p)
+    p.set_defaults(func=cmd_margins)
+
+    p = sub.add_parser("attitude", help="closed-loop attitude-control study: margins, poles, flight, robustness")
+    add_attitude(p)
+    p.add_argument("--dt", type=float, default=2e-3, help="closed-loop flight time step, s (default: 0.002)")
+    p.add_argument("--out", default="flexlv-attitude", help="output folder (default: ./flexlv-attitude)")
+    _add_format(p)
+    p.set_defaults(func=cmd_attitude)
 
     p = sub.add_parser("plot", help="write a figure as PNG")
     p.add_argument("figure", choices=("frequency-ratio", "convergence"), help="which figure")

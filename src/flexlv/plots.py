@@ -10,7 +10,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 __all__ = ["frequency_ratio_figure", "convergence_figure", "bode_figure", "pitch_figure", "flight_angles_figure",
-           "distances_figure", "deflection_figure", "stations_figure", "METHOD_STYLE", "save"]
+           "distances_figure", "deflection_figure", "stations_figure", "loop_figure", "pole_map_figure",
+           "closed_loop_flight_figure", "robustness_figure", "METHOD_STYLE", "save"]
 
 #: One colour and marker per model, used by every figure.
 METHOD_STYLE = {
@@ -235,5 +236,133 @@ def stations_figure(response, outputs=("w_gimbal", "w_joint_lower", "w_joint_upp
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=8)
     fig.suptitle(f"Elastic response in flight ({response.sysname})", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def loop_figure(omega, L, report, title: str = ""):
+    """Bode and Nichols plots of the attitude loop with the margins marked."""
+    f = omega / (2 * np.pi)
+    mag_db = 20 * np.log10(np.abs(L))
+    ph = np.degrees(np.unwrap(np.angle(L)))
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6))
+    axes[0].semilogx(f, mag_db, color="tab:blue")
+    axes[0].axhline(0, color="black", lw=0.8)
+    axes[0].set_ylabel("|L| (dB)")
+    axes[1].semilogx(f, ph, color="tab:blue")
+    for k in range(-3, 2):
+        axes[1].axhline(-180 + 360 * k, color="gray", lw=0.6, ls=":")
+    axes[1].set_ylabel("phase of L (deg)")
+    for ax in axes[:2]:
+        ax.set_xlabel("frequency (Hz)")
+        ax.grid(True, which="both", alpha=0.3)
+    wc = report.rigid["crossover_rad_s"] / (2 * np.pi)
+    axes[0].axvline(wc, color="tab:green", ls="--", label=f"crossover {wc:.2f} Hz")
+    for m in report.modes:
+        c = "tab:orange" if m["stabilised_by"] == "gain" else "tab:red"
+        axes[0].plot(m["freq_hz"], m["loop_gain_db"], "v", color=c)
+    axes[0].plot([], [], "v", color="tab:orange", label="bending peak, gain-stabilised")
+    axes[0].plot([], [], "v", color="tab:red", label="bending peak, phase-stabilised")
+    axes[0].legend(fontsize=7)
+    pw = _wrap_phase(ph)
+    axes[2].plot(pw, mag_db, color="tab:blue", lw=0.8)
+    axes[2].plot([-180], [0], "r+", markersize=14, mew=2, label="critical point")
+    axes[2].set_xlabel("phase of L (deg, wrapped to [-360, 0))")
+    axes[2].set_ylabel("|L| (dB)")
+    axes[2].set_ylim(max(-80, mag_db.min()), min(60, mag_db.max() + 5))
+    axes[2].grid(True, alpha=0.3)
+    r = report.rigid
+    axes[2].set_title(f"Nichols: GM {r['gain_margin_db']:.1f} dB, PM {r['phase_margin_deg']:.1f} deg, "
+                      f"DM {r['delay_margin_s'] * 1e3:.0f} ms", fontsize=9)
+    axes[2].legend(fontsize=8)
+    fig.suptitle(title or "Attitude loop broken at the actuator input", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def _wrap_phase(ph_deg):
+    return (np.asarray(ph_deg) % 360.0) - 360.0
+
+
+def pole_map_figure(poles: dict, title: str = "Closed-loop poles"):
+    """Closed-loop pole maps, one panel per case (e.g. with and without the bending filter)."""
+    fig, axes = plt.subplots(1, len(poles), figsize=(6 * len(poles), 4.6), squeeze=False)
+    for ax, (name, p) in zip(axes[0], poles.items()):
+        unstable = p.real > 0
+        ax.plot(p.real[~unstable], p.imag[~unstable] / (2 * np.pi), "x", color="tab:blue", label="stable")
+        if unstable.any():
+            ax.plot(p.real[unstable], p.imag[unstable] / (2 * np.pi), "x", color="tab:red", mew=2,
+                    label=f"unstable ({int(unstable.sum())})")
+        ax.axvline(0, color="black", lw=0.8)
+        ax.set_xlim(-12, max(2, 1.2 * p.real.max()))
+        ax.set_ylim(-2, 60)
+        ax.set_xlabel("real part (1/s)")
+        ax.set_ylabel("imaginary part (Hz)")
+        ax.set_title(name, fontsize=9)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def closed_loop_flight_figure(result: dict, open_loop_traj, open_loop_response):
+    """Closed-loop flight against the paper's open-loop delta = theta - gamma program."""
+    t = result["time"]
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7.5))
+    axes[0, 0].plot(t, np.degrees(result["theta_cmd"]), label="command (pitch program)")
+    axes[0, 0].plot(t, np.degrees(result["theta"]), "--", label="sensed attitude")
+    axes[0, 0].set_ylabel("attitude change from lift-off (deg)")
+    axes[0, 0].set_title("(a) attitude tracking")
+    axes[0, 1].plot(t, np.degrees(result["tracking_error"]), color="tab:red")
+    axes[0, 1].set_ylabel("tracking error (deg)")
+    axes[0, 1].set_title("(b) attitude-tracking error")
+    axes[1, 0].plot(t, np.degrees(result["delta"]), label="closed loop: gimbal angle")
+    axes[1, 0].plot(open_loop_traj.t, np.degrees(open_loop_traj.delta), "--", label=r"paper: $\delta=\theta-\gamma$")
+    axes[1, 0].set_ylabel(r"$\delta$ (deg)")
+    axes[1, 0].set_title("(c) thrust-vector angle")
+    d = result["deflections"]
+    k = list(d.output_labels).index("w_cg")
+    kn = list(d.output_labels).index("w_nose")
+    axes[1, 1].plot(d.time, d.outputs[k] * 1e3, label="closed loop, w_cg")
+    axes[1, 1].plot(d.time, d.outputs[kn] * 1e3, label="closed loop, w_nose")
+    ko = list(open_loop_response.output_labels).index("w_cg")
+    axes[1, 1].plot(open_loop_response.time, open_loop_response.outputs[ko] * 1e3, "--", label="paper program, w_cg")
+    axes[1, 1].set_ylabel("elastic deflection (mm)")
+    axes[1, 1].set_title("(d) elastic deflections")
+    for ax in axes.ravel():
+        ax.set_xlabel("time t (s)")
+        ax.grid(True, alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
+    fig.suptitle("Closed-loop flight of the flexible vehicle vs the paper's open-loop thrust program", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def robustness_figure(rows: list):
+    """Smallest bending gain margin and rigid margins over the robustness box."""
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.4))
+    labels = [f"f x{r['freq_scale']:g}\nz {r['bending_damping'] * 100:g}%\nk x{r['effectiveness']:g}" for r in rows]
+    x = np.arange(len(rows))
+    gm_b = [min(r["min_bending_gain_margin_db"], 60) for r in rows]
+    colors = ["tab:green" if r["targets_met"] else ("tab:orange" if r["closed_loop_stable"] else "tab:red") for r in rows]
+    axes[0].bar(x, gm_b, color=colors)
+    axes[0].axhline(12, color="black", ls="--", lw=0.8, label="target 12 dB")
+    axes[0].set_ylabel("smallest bending gain margin (dB)")
+    axes[0].set_title("bending modes (green: all targets met; orange: stable, a target missed; red: unstable)",
+                      fontsize=8)
+    axes[0].legend(fontsize=8)
+    axes[1].plot(x, [r["gain_margin_db"] for r in rows], "o-", label="rigid GM (dB)")
+    axes[1].plot(x, [r["phase_margin_deg"] for r in rows], "s-", label="rigid PM (deg)")
+    axes[1].plot(x, [r["delay_margin_s"] * 100 for r in rows], "^-", label="delay margin (x10 ms)")
+    axes[1].set_title("rigid-body margins", fontsize=9)
+    axes[1].legend(fontsize=8)
+    for ax in axes:
+        ax.set_xticks(x)
+        ax.set_xticklabels(labels, fontsize=5)
+        ax.grid(True, alpha=0.3)
+    fig.suptitle("Robustness: bending frequency +-20 %, bending damping 0.25-2 %, control effectiveness +-30 %",
+                 fontsize=10)
     fig.tight_layout()
     return fig
