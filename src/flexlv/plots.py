@@ -265,7 +265,8 @@ def loop_figure(omega, L, report, title: str = ""):
     axes[0].plot([], [], "v", color="tab:red", label="bending peak, phase-stabilised")
     axes[0].legend(fontsize=7)
     pw = _wrap_phase(ph)
-    axes[2].plot(pw, mag_db, color="tab:blue", lw=0.8)
+    jumps = np.flatnonzero(np.abs(np.diff(pw)) > 180) + 1  # break the curve where the phase wraps
+    axes[2].plot(np.insert(pw, jumps, np.nan), np.insert(mag_db, jumps, np.nan), color="tab:blue", lw=0.8)
     axes[2].plot([-180], [0], "r+", markersize=14, mew=2, label="critical point")
     axes[2].set_xlabel("phase of L (deg, wrapped to [-360, 0))")
     axes[2].set_ylabel("|L| (dB)")
@@ -294,7 +295,7 @@ def pole_map_figure(poles: dict, title: str = "Closed-loop poles"):
             ax.plot(p.real[unstable], p.imag[unstable] / (2 * np.pi), "x", color="tab:red", mew=2,
                     label=f"unstable ({int(unstable.sum())})")
         ax.axvline(0, color="black", lw=0.8)
-        ax.set_xlim(-12, max(2, 1.2 * p.real.max()))
+        ax.set_xlim(-8, max(1, 1.2 * p.real.max()))
         ax.set_ylim(-2, 60)
         ax.set_xlabel("real part (1/s)")
         ax.set_ylabel("imaginary part (Hz)")
