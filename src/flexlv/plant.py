@@ -96,8 +96,10 @@ def inertia_relief_projector(model: StructuralModel) -> np.ndarray:
     Applied to a load, it removes the part that accelerates the vehicle as a
     rigid body: ``T_g^T (I - M T_g T_g^T) F = 0`` for mass-normalised T_g.
     """
-    basis = model.modal_analysis(min(model.n_dofs, max(10, 3)))
-    Tg = basis.shapes[:, :basis.n_rigid]
+    Tg = model.rigid_body_modes()
+    if Tg is None:  # a model without the vehicle's rigid motions: its eigen-solution's rigid modes
+        basis = model.modal_analysis(min(model.n_dofs, 10))
+        Tg = basis.shapes[:, :basis.n_rigid]
     return np.eye(model.n_dofs) - np.asarray(model.M @ Tg) @ Tg.T
 
 

@@ -16,7 +16,7 @@ from ..fem.assembly import PartsFE
 from ..fem.component import BeamComponent
 from ..model import DENSE_LIMIT, StructuralModel, omega2_scale, split_rigid
 
-__all__ = ["ReducedModel", "resolve_retained", "ComponentModes", "component_free_modes",
+__all__ = ["ReducedModel", "resolve_retained", "ComponentModes", "component_free_modes", "retained_free_modes",
            "fixed_interface_modes", "residual_flexibility", "METHODS", "RIGID_TOL_PART"]
 
 #: Method names accepted by :func:`flexlv.reduce` and ``flexlv modes --method``.
@@ -64,11 +64,9 @@ def resolve_retained(parts: PartsFE, keep, cutoff_hz, method: str) -> dict[str, 
                 raise FlexlvError(f"cutoff_hz gives no cut-off for part {n!r}; give one for every part")
             out[n] = ("cutoff", float(cut[n]))
         return out
-    if keep is None:
+    if keep is None or isinstance(keep, Mapping):
         counts = {p.name: (p.retained_modes if p.retained_modes is not None else p.n_dofs // 3) for p in v.parts}
-    elif isinstance(keep, Mapping):
-        counts = {p.name: (p.retained_modes if p.retained_modes is not None else p.n_dofs // 3) for p in v.parts}
-        for n, k in keep.items():
+        for n, k in (keep or {}).items():
             v.part(n)  # unknown part -> error listing valid ones
             counts[n] = k
     else:
@@ -153,6 +151,17 @@ def component_free_modes(comp: BeamComponent, request) -> ComponentModes:
     if n <= DENSE_LIMIT:
         return ComponentModes(lam[:k], vec[:, :k], min(n_rigid, k), lam[k:], vec[:, k:])
     return ComponentModes(lam[:k], vec[:, :k], min(n_rigid, k))
+
+
+def retained_free_modes(comp: BeamComponent, request, method: str) -> ComponentModes:
+    """Free-free modes kept for a free-interface method: the part's 3 rigid modes must be among them."""
+    modes = component_free_modes(comp, request)
+    if modes.n_rigid < 3:
+        raise FlexlvError(
+            f"part {comp.part.name!r}: keep at least its 3 rigid modes for the {method} method "
+            f"(kept {modes.lam.size})"
+        )
+    return modes
 
 
 def residual_flexibility(comp: BeamComponent, modes: ComponentModes, dof_idx: np.ndarray) -> np.ndarray:

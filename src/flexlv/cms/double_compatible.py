@@ -26,7 +26,7 @@ import scipy.linalg as sla
 from ..errors import FlexlvError
 from ..fem.assembly import PartsFE
 from ..model import DENSE_LIMIT
-from .common import component_free_modes, residual_flexibility
+from .common import component_free_modes, residual_flexibility, retained_free_modes
 from .synthesis import block_modes, project
 
 __all__ = ["double_compatible", "largest_admissible_retained"]
@@ -91,12 +91,7 @@ def double_compatible(parts: PartsFE, retained: dict):
     GCt = np.zeros((parts.n_dofs, C.shape[0]))
     for i, comp in enumerate(comps):
         name = comp.part.name
-        modes = component_free_modes(comp, retained[name])
-        if modes.n_rigid < 3:
-            raise FlexlvError(
-                f"part {name!r}: keep at least its 3 rigid modes for the double-compatible method "
-                f"(kept {modes.lam.size})"
-            )
+        modes = retained_free_modes(comp, retained[name], "double-compatible")
         J = parts.interface_dofs(i)
         n_kept = modes.lam.size
         if J.size:

@@ -12,8 +12,10 @@ from __future__ import annotations
 
 from ..errors import FlexlvError
 from ..fem.assembly import PartsFE
-from .common import component_free_modes
-from .synthesis import block_modes, null_space, project
+import scipy.linalg as sla
+
+from .common import retained_free_modes
+from .synthesis import block_modes, project
 
 __all__ = ["free_interface"]
 
@@ -23,18 +25,13 @@ def free_interface(parts: PartsFE, retained: dict):
     blocks, kept = [], {}
     for comp in parts.components:
         name = comp.part.name
-        modes = component_free_modes(comp, retained[name])
-        if modes.n_rigid < 3:
-            raise FlexlvError(
-                f"part {name!r}: keep at least its 3 rigid modes for the free-interface method "
-                f"(kept {modes.lam.size})"
-            )
+        modes = retained_free_modes(comp, retained[name], "free-interface")
         blocks.append(modes.shapes)
         kept[name] = modes.lam.size
     Phi_k = block_modes(parts, blocks)
     C = parts.constraint_matrix().toarray()
     if C.shape[0]:
-        N = null_space(C @ Phi_k)
+        N = sla.null_space(C @ Phi_k)
         if N.shape[1] == 0:
             raise FlexlvError("the retained free-interface modes admit no compatible motion; keep more modes")
         R = Phi_k @ N

@@ -11,7 +11,6 @@ approximation of the assembled FEM: its frequencies bound the FEM's from above.
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg as sla
 
 from ..fem.assembly import PartsFE
 from .common import ReducedModel
@@ -42,7 +41,3 @@ def project(parts: PartsFE, R: np.ndarray, method: str, labels, details: dict) -
     return ReducedModel(M=M, K=K, recovery=R, parts=parts, method=method,
                         coordinate_labels=tuple(labels), details=details)
 
-
-def null_space(A: np.ndarray) -> np.ndarray:
-    """Orthonormal null space of A (scipy's SVD-based routine)."""
-    return sla.null_space(A)
