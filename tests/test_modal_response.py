@@ -67,10 +67,7 @@ def test_frequency_response_equals_python_control_on_reduced_plants(reduced, rig
         axial_out = np.array([o.startswith("u") for o in OUTS])[:, None]
         axial_in = np.array([i.endswith("_ax") for i in sys.input_labels])[None, :]
         coupled = (axial_out == axial_in)[:, :, None]
-        # 1e-8 of each path's peak; the acceleration paths (growing as w^2) reach 1.4e-8
-        # from python-control's side: the modal sum is checked against a direct solve below
-        tol = np.where(np.array([o.endswith("ddot_cg") for o in OUTS])[:, None, None], 3e-8, 1e-8)
-        assert np.all((np.abs(H - H0) <= tol * scale)[np.broadcast_to(coupled, H.shape)])
+        assert np.all((np.abs(H - H0) <= 1e-8 * scale)[np.broadcast_to(coupled, H.shape)])
 
 
 def test_reduced_frequency_response_equals_direct_solve(reduced):
@@ -93,10 +90,22 @@ def test_reduced_frequency_response_equals_direct_solve(reduced):
         assert np.all(np.abs(got[:, :, k] - H) <= 1e-9 * scale)
 
 
+@pytest.mark.parametrize("rigid_body", [True, False])
+def test_frequency_response_equals_python_control_on_the_fem_plant(fem, rigid_body):
+    omega = 2 * np.pi * np.logspace(np.log10(0.5), np.log10(200.0), 400)
+    kw = dict(outputs=OUTS, damping=0.02, rigid_body=rigid_body)
+    H0 = np.asarray(control.frequency_response(plant(fem, **kw), omega).complex)
+    H = np.asarray(modal_frequency_response(fem, omega, **kw).complex)
+    scale = np.abs(H0).max(axis=2, keepdims=True)
+    axial_out = np.array([o.startswith("u") for o in OUTS])[:, None, None]
+    axial_in = np.array([i.endswith("_ax") for i in plant(fem, **kw).input_labels])[None, :, None]
+    coupled = np.broadcast_to(axial_out == axial_in, H.shape)
+    assert np.all((np.abs(H - H0) <= 1e-8 * scale)[coupled])
+
+
 def test_frequency_response_on_the_fem_plant(fem):
-    """On the 512-state FEM plant python-control's evaluation carries ~1e-7 round-off: the
-    modal FRF is checked against a direct solve of (K - w^2 M + j w C) x = b instead, and
-    against python-control within python-control's own error."""
+    """The modal FRF against a direct solve of (K - w^2 M + j w C) x = b, and python-control's
+    evaluation of the (balanced) plant within its own error against the same solve."""
     alpha, beta = 0.0, 2e-4
     omega = 2 * np.pi * np.array([0.7, 6.0, 23.0, 150.0])
     outs = ["w_cg", "w_nose", "theta_cg"]

@@ -102,9 +102,9 @@ def test_plant_frf_equals_direct_second_order_solve(fem, rigid_body, inputs, out
         X = np.linalg.solve(K - w**2 * M + 1j * w * C, Bin)
         H = (rows @ X) * np.array([(1j * w) ** o for o in order])[:, None]
         Hs = sys(1j * w)
-        # python-control's evaluation of a 500-state lightly damped system is good to
-        # ~1e-6 relative here (the modal sum agrees with the direct solve to 1e-13)
-        assert np.allclose(Hs, H, rtol=1e-5, atol=0)
+        # python-control's evaluation of the balanced modal realisation (a plain [eta; eta_dot]
+        # one loses ~1e-6 here in slycot's Hessenberg method)
+        assert np.allclose(Hs, H, rtol=1e-8, atol=0)
 
 
 def test_reduced_frf_follows_fem_below_highest_retained_frequency(models):
@@ -131,7 +131,7 @@ def test_hinf_of_difference_via_slycot(models):
 def test_signals_are_named(fem):
     sys = plant(fem, inputs=["delta"], outputs=["w_gimbal", "w_nose"], rigid_body=False)
     assert sys.input_labels == ["delta"] and sys.output_labels == ["w_gimbal", "w_nose"]
-    assert sys.state_labels[0] == "eta_mode4"
+    assert sys.state_labels[0] == "omega_eta_mode4" and sys.state_labels[-1].startswith("etadot_")
     sys = plant(fem)
     assert sys.input_labels == ["F1_lat", "F1_ax", "F2_lat", "F2_ax", "F3_lat", "F3_ax"]
     assert "theta_cg" in sys.output_labels and sys.state_labels[:3] == ["eta_rigid_axial", "eta_rigid_transverse", "eta_rigid_pitch"]

@@ -198,10 +198,8 @@ class PitchPlant:
         A, B, C, D = self.modal.state_space_matrices()
         D = D.copy()
         D[2, 0] += self.accel_feedthrough
-        labels = self.modal.mode_labels
-        states = [f"eta_{l}" for l in labels] + [f"etadot_{l}" for l in labels]
-        return control.ss(A, B, C, D, inputs="delta", outputs=["theta_s", "q_s", "accel"], states=states,
-                          name="vehicle")
+        return control.ss(A, B, C, D, inputs="delta", outputs=["theta_s", "q_s", "accel"],
+                          states=self.modal.state_labels(), name="vehicle")
 
     @property
     def n_bending(self) -> int:

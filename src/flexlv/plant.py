@@ -1,7 +1,10 @@
 """Second-order structural model -> python-control state-space plant.
 
-States are modal coordinates ``x = [eta; eta_dot]`` of the model's
-mass-normalised modes (so modal and Rayleigh damping are exact and diagonal);
+States are modal coordinates of the model's mass-normalised modes,
+``x = [omega eta; eta_dot]`` (each elastic displacement scaled by its
+frequency: a balanced realisation, see
+:meth:`ModalPlant.state_space_matrices`), so that modal and Rayleigh damping
+are exact and diagonal;
 ``coordinates="physical"`` gives ``x = [q; q_dot]`` instead, for checks.  The
 free-flying plant keeps the three rigid-body modes (six poles at the origin);
 the flexible plant (``rigid_body=False``) is the paper's flexible vibration
@@ -191,33 +194,51 @@ class ModalPlant:
                           self.n_rigid, self.input_names, self.output_names,
                           tuple(self.mode_labels[i] for i in idx), self.method)
 
+    @property
+    def state_scale(self) -> np.ndarray:
+        """Scale of each mode's first state: omega_i for elastic modes, 1 for rigid ones."""
+        return np.where(self.freq_rad > 0, self.freq_rad, 1.0)
+
     def state_space_matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """A, B, C, D of the first-order form with ``x = [eta; eta_dot]``."""
+        """A, B, C, D of the first-order form with ``x = [omega eta; eta_dot]``.
+
+        Each elastic mode's displacement state is scaled by its frequency,
+        so that both states of a mode have the same size and A holds
+        ``+-omega_i`` instead of ``omega_i^2`` and 1: a balanced realisation.
+        With it python-control's frequency response (slycot's Hessenberg
+        method) of the 500-state FEM plant is accurate to ~1e-12 instead of
+        ~1e-6.  Rigid modes keep ``eta``.
+        """
         n = self.n_modes
+        w = self.state_scale
         A = np.zeros((2 * n, 2 * n))
-        A[:n, n:] = np.eye(n)
-        A[n:, :n] = -np.diag(self.freq_rad**2)
+        A[:n, n:] = np.diag(w)
+        A[n:, :n] = -np.diag(self.freq_rad**2 / w)
         A[n:, n:] = -np.diag(self.damp)
         Bss = np.vstack([np.zeros_like(self.B), self.B])
         Css = np.zeros((self.C.shape[0], 2 * n))
         D = np.zeros((self.C.shape[0], self.B.shape[1]))
         for k, o in enumerate(self.order):
             if o == 0:
-                Css[k, :n] = self.C[k]
+                Css[k, :n] = self.C[k] / w
             elif o == 1:
                 Css[k, n:] = self.C[k]
             else:
-                Css[k, :n] = -self.C[k] * self.freq_rad**2
+                Css[k, :n] = -self.C[k] * self.freq_rad**2 / w
                 Css[k, n:] = -self.C[k] * self.damp
                 D[k] = self.C[k] @ self.B
         return A, Bss, Css, D
 
+    def state_labels(self) -> list[str]:
+        """``omega_eta_<mode>`` (elastic) or ``eta_<mode>`` (rigid), then ``etadot_<mode>``."""
+        first = [f"{'omega_eta' if w > 0 else 'eta'}_{l}" for w, l in zip(self.freq_rad, self.mode_labels)]
+        return first + [f"etadot_{l}" for l in self.mode_labels]
+
     def to_statespace(self, name: str | None = None) -> control.StateSpace:
         """The python-control plant with named inputs, outputs and states."""
         A, B, C, D = self.state_space_matrices()
-        states = [f"eta_{l}" for l in self.mode_labels] + [f"etadot_{l}" for l in self.mode_labels]
         return control.ss(A, B, C, D, inputs=list(self.input_names), outputs=list(self.output_names),
-                          states=states, name=name or f"{self.method}_plant")
+                          states=self.state_labels(), name=name or f"{self.method}_plant")
 
     def dc_gain(self) -> np.ndarray:
         """Static gain (n_outputs, n_inputs) of the elastic modes.
@@ -317,8 +338,8 @@ def plant(model: StructuralModel, inputs: Sequence[str] | None = None, outputs: 
         True: free-flying plant (rigid modes kept).  False: flexible plant of
         Eq. (32), load projected by ``I - M T_g T_g^T``, rigid modes dropped.
     coordinates : {"modal", "physical"}
-        States ``[eta; eta_dot]`` (default) or ``[q; q_dot]`` (dense models,
-        free-flying only).
+        States ``[omega eta; eta_dot]`` (default) or ``[q; q_dot]`` (dense
+        models, free-flying only).
     n_modes : int, optional
         Modes kept in the plant (default: all of a dense model).
 
