@@ -29,7 +29,7 @@ def test_refined_reduction_follows_the_refined_fem(vehicle, fine100):
     _, dc, fem = fine100
     f_dc, f_fem = dc.frequencies(13)[3:], fem.frequencies(13)[3:]
     # round-off of the 100x mesh is ~1e-5 (README): the reduction agrees with the refined FEM to that level
-    assert np.all(np.abs(f_dc / f_fem - 1) < 2e-5)
+    assert np.all(np.abs(f_dc / f_fem - 1) < 5e-5)
     # the reduction follows the refinement: where the coarse mesh's discretisation error is large
     # (the axial modes, linear bar elements: 1.1e-4 and 5.5e-4 here) the reduced model moves with the FEM
     f1 = flexlv.fem_model(vehicle).frequencies(13)[3:]

@@ -321,7 +321,9 @@ def _sparse_lowest_modes(K, M, n_modes: int) -> tuple[np.ndarray, np.ndarray]:
     Kc = sp.csc_matrix(K)
     Mc = sp.csc_matrix(M)
     sigma = -1e-8 * omega2_scale(Kc, Mc)
-    _, V = spla.eigsh(Kc, k=n_modes, M=Mc, sigma=sigma, which="LM")
+    # a fixed starting vector: ARPACK's random one would make the round-off differ run to run
+    v0 = np.random.default_rng(0).standard_normal(Kc.shape[0])
+    _, V = spla.eigsh(Kc, k=n_modes, M=Mc, sigma=sigma, which="LM", v0=v0)
     Kr = V.T @ (Kc @ V)
     Mr = V.T @ (Mc @ V)
     lam, Y = sla.eigh(0.5 * (Kr + Kr.T), 0.5 * (Mr + Mr.T))
