@@ -171,3 +171,35 @@ def test_trajectory_and_response_commands(tmp_path, capsys):
     assert code == 2 and "time step must be positive" in err
     code, _, err = run(capsys, "trajectory", "--dt", "0", "--out", str(tmp_path / "t2"))
     assert code == 2 and "--dt must be a positive" in err
+
+
+def test_convergence_command_and_figure(tmp_path, capsys):
+    code, out, _ = run(capsys, "convergence", "--format", "json")
+    data = json.loads(out)
+    assert code == 0 and data["n_modes"] == 30
+    dc = [r for r in data["rows"] if r["method"] == "double-compatible"]
+    assert dc[-1]["retained"] == {"booster1": 32, "core": 114, "booster3": 32} and dc[-1]["max_rel_error"] < 1e-9
+    code, out, _ = run(capsys, "convergence", "--format", "csv")
+    assert out.splitlines()[0] == "method,retained per part,dofs,max rel error,median rel error"
+    png = tmp_path / "conv.png"
+    assert run(capsys, "plot", "convergence", "--out", str(png))[0] == 0 and png.exists()
+
+
+def test_bode_solvers_agree(tmp_path, capsys):
+    outs = {}
+    for solver in ("modal", "python-control"):
+        code, out, _ = run(capsys, "bode", "--methods", "fem,double-compatible", "--n-freq", "200", "--no-hinf",
+                           "--solver", solver, "--out", str(tmp_path / f"{solver}.png"), "--format", "json")
+        assert code == 0
+        outs[solver] = (tmp_path / f"{solver}.csv").read_text().splitlines()[1:]
+    a = [[float(x) for x in line.split(",")] for line in outs["modal"]]
+    b = [[float(x) for x in line.split(",")] for line in outs["python-control"]]
+    import numpy as np
+    a, b = np.array(a), np.array(b)
+    assert np.allclose(a[:, 1::2], b[:, 1::2], rtol=1e-9)  # magnitudes
+
+
+def test_poles_csv(capsys):
+    code, out, _ = run(capsys, "poles", "--method", "fem", "-n", "5", "--format", "csv")
+    lines = out.strip().splitlines()
+    assert code == 0 and len(lines) == 6 and lines[0].startswith("mode,label,natural freq (Hz)")

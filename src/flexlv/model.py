@@ -78,9 +78,6 @@ class ModalBasis:
     def n_modes(self) -> int:
         return self.freq_rad.size
 
-    @property
-    def elastic(self) -> slice:
-        return slice(self.n_rigid, None)
 
 
 @dataclass(frozen=True, eq=False)

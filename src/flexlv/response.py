@@ -16,7 +16,7 @@ import numpy as np
 from .errors import FlexlvError
 from .plant import modal_plant
 
-__all__ = ["frequency_grid", "plant_frequency_response", "FrfError", "frf_error", "compare_frequency_responses"]
+__all__ = ["frequency_grid", "FrfError", "frf_error", "compare_frequency_responses"]
 
 
 def frequency_grid(fmin_hz: float = 0.5, fmax_hz: float = 200.0, n_freq: int = 2000) -> np.ndarray:
@@ -29,18 +29,6 @@ def frequency_grid(fmin_hz: float = 0.5, fmax_hz: float = 200.0, n_freq: int = 2
     if isinstance(n_freq, bool) or not isinstance(n_freq, (int, np.integer)) or n_freq < 2:
         raise FlexlvError(f"number of frequencies must be an integer >= 2, got {n_freq!r}")
     return 2 * np.pi * np.logspace(np.log10(fmin_hz), np.log10(fmax_hz), int(n_freq))
-
-
-def plant_frequency_response(model, omega: np.ndarray, input: str, output: str, damping=0.02,
-                             rigid_body: bool = False) -> control.FrequencyResponseData:
-    """FRF of one input/output path by python-control's ``frequency_response``.
-
-    The path's plant is built with only the modes the input excites and the
-    output sees (:meth:`~flexlv.plant.ModalPlant.pruned`).
-    """
-    mp = modal_plant(model, [input], [output], damping, rigid_body).pruned()
-    sys = mp.to_statespace(name=model.method)
-    return control.frequency_response(sys, omega)
 
 
 @dataclass(frozen=True)
