@@ -203,3 +203,11 @@ def test_poles_csv(capsys):
     code, out, _ = run(capsys, "poles", "--method", "fem", "-n", "5", "--format", "csv")
     lines = out.strip().splitlines()
     assert code == 0 and len(lines) == 6 and lines[0].startswith("mode,label,natural freq (Hz)")
+
+
+def test_refine_option(capsys):
+    code, out, _ = run(capsys, "modes", "--refine", "2", "-n", "4", "--format", "json")
+    data = json.loads(out)
+    assert code == 0 and data["dofs"] == (111 + 31 + 31) * 3 - 8  # nodes x 3 DoFs, minus the 8 shared
+    code, _, err = run(capsys, "modes", "--refine", "0")
+    assert code == 2 and "refinement factor must be an integer >= 1" in err

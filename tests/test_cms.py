@@ -159,3 +159,68 @@ def test_cutoff_frequency_selects_modes(vehicle):
 def test_bad_retained_sets_are_clear_errors(vehicle, kwargs, match):
     with pytest.raises(FlexlvError, match=match):
         reduce(vehicle, **kwargs)
+
+
+def test_any_number_of_parts_and_joints(tmp_path):
+    """Five parts, hinges and rigid joints at different stations: every method still synthesises."""
+    text = flexlv.PAPER_VEHICLE_FILE.read_text()
+    extra = """
+[[parts]]
+name = "pod2"
+length_m = 8.0
+n_elements = 8
+E_Pa = 72.0e9
+A_m2 = 0.2
+I_m4 = 0.05
+density_kg_m3 = 2710.0
+z_bottom_m = 20.0
+retained_modes = 8
+
+[[parts]]
+name = "pod4"
+length_m = 8.0
+n_elements = 8
+E_Pa = 72.0e9
+A_m2 = 0.2
+I_m4 = 0.05
+density_kg_m3 = 2710.0
+z_bottom_m = 20.0
+retained_modes = 8
+
+[[joints]]
+parts = ["pod2", "core"]
+z_m = 21.0
+type = "rigid"
+
+[[joints]]
+parts = ["pod2", "core"]
+z_m = 27.0
+type = "hinge"
+
+[[joints]]
+parts = ["pod4", "core"]
+z_m = 21.0
+type = "hinge"
+
+[[joints]]
+parts = ["pod4", "core"]
+z_m = 27.0
+type = "hinge"
+"""
+    text = text.replace("[trajectory]", extra + "\n[trajectory]")
+    path = tmp_path / "five.toml"
+    path.write_text(text)
+    v = flexlv.Vehicle.from_toml(path)
+    fem = flexlv.fem_model(v)
+    assert fem.n_dofs == 264 + 2 * 27 - 8 - (3 + 2 + 2 + 2)
+    assert fem.n_rigid == 3
+    f0 = fem.frequencies(20)
+    for method, size in (("double-compatible", 92), ("free-interface", 92 - 17), ("fixed-interface", None)):
+        r = reduce(v, method)
+        assert r.n_rigid == 3
+        if size is not None:
+            assert r.n_dofs == size
+        f = r.frequencies(20)
+        assert np.all(f[3:] >= f0[3:] * (1 - 1e-9))
+        if method == "double-compatible":
+            assert np.abs(f[3:] / f0[3:] - 1).max() < 1e-3

@@ -22,7 +22,9 @@ FORMATS = ("table", "csv", "json")
 
 def _vehicle(args):
     from .vehicle import Vehicle, paper_vehicle
-    return Vehicle.from_toml(args.vehicle) if args.vehicle else paper_vehicle()
+    vehicle = Vehicle.from_toml(args.vehicle) if args.vehicle else paper_vehicle()
+    refine = getattr(args, "refine", 1)
+    return vehicle.refined(refine) if refine != 1 else vehicle
 
 
 def _parse_keep(text: str | None):
@@ -59,6 +61,8 @@ def _methods(text: str) -> list[str]:
 
 def _add_vehicle(p):
     p.add_argument("--vehicle", metavar="FILE", help="vehicle TOML file (default: the paper's vehicle)")
+    p.add_argument("--refine", type=int, default=1, metavar="N",
+                   help="multiply every part's element count by N (default: 1)")
 
 
 def _add_format(p):
