@@ -263,25 +263,10 @@ def _out_dir(path: str) -> Path:
     return out
 
 
-def trajectory_rows(traj, times=(0.0, 7.0, 87.0, 160.0)):
-    import numpy as np
-    rows = []
-    for t in times:
-        if t < traj.t[0] or t > traj.t[-1]:
-            continue
-        k = int(np.argmin(np.abs(traj.t - t)))
-        rows.append([float(traj.t[k]), float(traj.x[k] / 1e3), float(traj.y[k] / 1e3), float(traj.speed[k]),
-                     float(np.degrees(traj.theta[k])), float(np.degrees(traj.gamma[k])),
-                     float(np.degrees(traj.delta[k]))])
-    return rows
-
-
-TRAJ_HEADERS = ["t (s)", "x (km)", "y (km)", "speed (m/s)", "theta (deg)", "gamma (deg)", "delta (deg)"]
-
-
 def cmd_trajectory(args) -> int:
     import numpy as np
     from . import plots
+    from .summary import TRAJ_HEADERS, trajectory_rows
     from .tables import csv_text, format_table
     from .trajectory import ascent
     vehicle = _vehicle(args)
@@ -310,29 +295,11 @@ def cmd_trajectory(args) -> int:
     return 0
 
 
-def response_summary(responses: dict, reference: str = "fem"):
-    """Peak elastic deflections per model, and each model's error against the reference."""
-    import numpy as np
-    rows = []
-    ref = responses.get(reference)
-    for m, r in responses.items():
-        labels = list(r.output_labels)
-        Y = np.atleast_2d(r.outputs)
-        for k, o in enumerate(labels):
-            peak = float(np.abs(Y[k]).max())
-            err = float("nan")
-            if ref is not None and m != reference:
-                Yr = np.atleast_2d(ref.outputs)[list(ref.output_labels).index(o)]
-                if np.abs(Yr).max() > 1e-9:  # not for outputs that are zero by construction
-                    err = float(np.abs(Y[k] - Yr).max() / np.abs(Yr).max())
-            rows.append([m, o, peak * 1e3, float(Y[k][np.abs(Y[k]).argmax()] * 1e3), err])
-    return ["method", "output", "peak |y| (mm)", "signed peak (mm)", "max error vs FEM / FEM peak"], rows
-
-
 def cmd_response(args) -> int:
     import time
     import numpy as np
     from . import plots
+    from .summary import response_summary
     from .response import flight_response
     from .tables import csv_text, format_table
     from .trajectory import ascent

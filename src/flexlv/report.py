@@ -249,7 +249,7 @@ def _build(vehicle, folder: Path, say, hinf: bool) -> None:
     plots.save(plots.pitch_figure(traj), folder / "fig7_pitch.png")
     plots.save(plots.flight_angles_figure(traj), folder / "fig9_gamma_delta.png")
     plots.save(plots.distances_figure(traj), folder / "fig11_distances.png")
-    from .cli import TRAJ_HEADERS, trajectory_rows
+    from .summary import TRAJ_HEADERS, trajectory_rows
     trows = trajectory_rows(traj, sorted(set(list(vehicle.pitch_program.times_s) + [float(traj.t[-1])])))
     _write_csv(folder, "trajectory_160s.csv", TRAJ_HEADERS, trows)
     rep.h("5. Ascent trajectory (Figs. 7, 9, 11)")
@@ -266,7 +266,7 @@ def _build(vehicle, folder: Path, say, hinf: bool) -> None:
     responses = {m: flight_response(models[m], traj, solver="modal") for m in ALL_METHODS}
     plots.save(plots.deflection_figure(responses), folder / "fig10_deflection.png")
     plots.save(plots.stations_figure(responses["fem"]), folder / "stations.png")
-    from .cli import response_summary
+    from .summary import response_summary
     sh, srows = response_summary(responses)
     _write_csv(folder, "peak_deflections.csv", sh, srows)
     rep.h("6. Elastic response in flight (Fig. 10)")
