@@ -43,10 +43,14 @@ class ReducedModel(StructuralModel):
         return self.engine_loads()[0]
 
 
-def resolve_retained(parts: PartsFE, keep, cutoff_hz, method: str) -> dict[str, int | float]:
-    """Per-part retained-mode request: an int count, or a float cut-off (Hz) marked negative-free.
+def resolve_retained(parts: PartsFE, keep, cutoff_hz) -> dict[str, int | tuple[str, float]]:
+    """Per-part retained-mode request, validated.
 
-    Returns a mapping part -> int count, or part -> ("cutoff", f_hz).
+    Returns
+    -------
+    dict
+        Part name -> mode count, or part name -> ``("cutoff", f_hz)`` when
+        the modes are chosen by frequency.
     """
     v = parts.vehicle
     names = v.part_names

@@ -60,7 +60,7 @@ def reduce(vehicle: Vehicle, method: str = "double-compatible",
     if not isinstance(vehicle, Vehicle):
         raise FlexlvError(f"reduce() takes a Vehicle, got {type(vehicle).__name__}")
     parts = PartsFE(vehicle)
-    retained = resolve_retained(parts, keep, cutoff_hz, method)
+    retained = resolve_retained(parts, keep, cutoff_hz)
     return _BUILDERS[method](parts, retained)
 
 
