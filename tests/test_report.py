@@ -92,3 +92,18 @@ def test_cli_reproduce_error_exit_code(tmp_path, capsys):
     f.write_text("x")
     assert main(["reproduce", "--out", str(f)]) == 2
     assert "exists and is not a folder" in capsys.readouterr().err
+
+
+def test_markdown_tables_are_well_formed(report_dir):
+    out, _, _ = report_dir
+    lines = (out / "report.md").read_text().splitlines()
+    k = 0
+    while k < len(lines):
+        if lines[k].startswith("| ") and k + 1 < len(lines) and lines[k + 1].startswith("|---"):
+            n_cols = lines[k].count("|")
+            j = k + 2
+            while j < len(lines) and lines[j].startswith("| "):
+                assert lines[j].count("|") == n_cols, lines[j]  # no stray pipes inside cells
+                j += 1
+            k = j
+        k += 1

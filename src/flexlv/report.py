@@ -165,7 +165,7 @@ def _build(vehicle, folder: Path, say, hinf: bool) -> None:
     from .response import compare_frequency_responses, flight_response, frequency_grid
     from .trajectory import ascent
 
-    rep = Report(f"flexlv reproduction of the strap-on launch vehicle paper: {vehicle.name}")
+    rep = Report(f"flexlv: the strap-on launch vehicle paper rebuilt ({vehicle.name})")
     clock = time.perf_counter()
 
     def stage(name: str) -> None:
@@ -206,7 +206,7 @@ def _build(vehicle, folder: Path, say, hinf: bool) -> None:
     for m in ALL_METHODS[1:]:
         e = np.abs(cmp.ratio(m)[3:] - 1)
         err_rows.append([m, cmp.dofs[m], float(e.max()), float(np.median(e)), int(np.argmax(e)) + 4])
-    rep.table(["method", "DoFs", "max |ratio - 1|", "median |ratio - 1|", "worst mode"], err_rows, digits=3)
+    rep.table(["method", "DoFs", "max abs(ratio - 1)", "median abs(ratio - 1)", "worst mode"], err_rows, digits=3)
     _write_csv(folder, "frequency_errors.csv", ["method", "dofs", "max_rel_error", "median_rel_error", "worst_mode"],
                err_rows)
     rep.img("fig3_frequency_ratio.png", "Fig. 3: omega'/omega_0 of the three synthesis methods, and zoom.")

@@ -39,4 +39,4 @@ def response_summary(responses: dict, reference: str = "fem"):
                 if np.abs(Yr).max() > 1e-9:  # not for outputs that are zero by construction
                     err = float(np.abs(Y[k] - Yr).max() / np.abs(Yr).max())
             rows.append([m, o, peak * 1e3, float(Y[k][np.abs(Y[k]).argmax()] * 1e3), err])
-    return ["method", "output", "peak |y| (mm)", "signed peak (mm)", "max error vs FEM / FEM peak"], rows
+    return ["method", "output", "peak abs(y) (mm)", "signed peak (mm)", "max error vs FEM / FEM peak"], rows
