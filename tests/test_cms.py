@@ -164,9 +164,9 @@ def test_bad_retained_sets_are_clear_errors(vehicle, kwargs, match):
 def test_any_number_of_parts_and_joints(tmp_path):
     """Five parts, hinges and rigid joints at different stations: every method still synthesises."""
     text = flexlv.PAPER_VEHICLE_FILE.read_text()
-    extra = """
+    pod = """
 [[parts]]
-name = "pod2"
+name = "{name}"
 length_m = 8.0
 n_elements = 8
 E_Pa = 72.0e9
@@ -175,38 +175,16 @@ I_m4 = 0.05
 density_kg_m3 = 2710.0
 z_bottom_m = 20.0
 retained_modes = 8
-
-[[parts]]
-name = "pod4"
-length_m = 8.0
-n_elements = 8
-E_Pa = 72.0e9
-A_m2 = 0.2
-I_m4 = 0.05
-density_kg_m3 = 2710.0
-z_bottom_m = 20.0
-retained_modes = 8
-
-[[joints]]
-parts = ["pod2", "core"]
-z_m = 21.0
-type = "rigid"
-
-[[joints]]
-parts = ["pod2", "core"]
-z_m = 27.0
-type = "hinge"
-
-[[joints]]
-parts = ["pod4", "core"]
-z_m = 21.0
-type = "hinge"
-
-[[joints]]
-parts = ["pod4", "core"]
-z_m = 27.0
-type = "hinge"
 """
+    joint = """
+[[joints]]
+parts = ["{name}", "core"]
+z_m = {z}
+type = "{kind}"
+"""
+    extra = pod.format(name="pod2") + pod.format(name="pod4") + "".join(
+        joint.format(name=n, z=z, kind=k) for n, z, k in
+        (("pod2", 21.0, "rigid"), ("pod2", 27.0, "hinge"), ("pod4", 21.0, "hinge"), ("pod4", 27.0, "hinge")))
     text = text.replace("[trajectory]", extra + "\n[trajectory]")
     path = tmp_path / "five.toml"
     path.write_text(text)

@@ -21,7 +21,7 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.signal import lfilter
 
-from .errors import FlexlvError
+from .errors import FlexlvError, check_time_grid
 from .plant import ModalPlant, modal_plant
 
 __all__ = ["modal_forced_response", "modal_frequency_response", "modal_time_response",
@@ -34,13 +34,8 @@ _BLOCK = 32
 
 
 def _uniform_step(T: np.ndarray) -> float:
-    T = np.asarray(T, dtype=float)
-    if T.ndim != 1 or T.size < 2:
-        raise FlexlvError("time grid T must be a 1-D array of at least two times (s)")
+    T = check_time_grid(T, "T")
     d = np.diff(T)
-    if np.any(d <= 0):
-        k = int(np.flatnonzero(d <= 0)[0])
-        raise FlexlvError(f"time grid must be strictly increasing: T[{k + 1}] = {T[k + 1]:g} s follows {T[k]:g} s")
     h = (T[-1] - T[0]) / (T.size - 1)
     if np.abs(d - h).max() > UNIFORM_RTOL * h:
         raise FlexlvError(

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .errors import FlexlvError
+from .errors import FlexlvError, check_time_grid
 from .vehicle import PitchProgram, Vehicle, paper_vehicle, validate_pitch_program
 
 __all__ = ["AscentParameters", "Ascent", "ascent", "pitch_angle", "flight_path_angle", "DEFAULT_DT_S"]
@@ -119,14 +119,7 @@ def flight_path_angle(vx: np.ndarray, vy: np.ndarray, ax: np.ndarray, ay: np.nda
 
 
 def _check_grid(t: np.ndarray) -> np.ndarray:
-    t = np.asarray(t, dtype=float)
-    if t.ndim != 1 or t.size < 2:
-        raise FlexlvError("time grid must be a 1-D array of at least two times (s)")
-    if not np.all(np.isfinite(t)):
-        raise FlexlvError("time grid contains non-finite values")
-    if np.any(np.diff(t) <= 0):
-        k = int(np.flatnonzero(np.diff(t) <= 0)[0])
-        raise FlexlvError(f"time grid must be strictly increasing: t[{k + 1}] = {t[k + 1]:g} s follows {t[k]:g} s")
+    t = check_time_grid(t, "t")
     if t[0] < 0:
         raise FlexlvError(f"time grid starts before lift-off (t[0] = {t[0]:g} s); start at t >= 0")
     return t
