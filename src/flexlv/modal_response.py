@@ -194,7 +194,7 @@ def modal_forced_response(model, T, U, inputs=None, outputs=None, damping=None, 
         U = U[None, :]
     Y = modal_time_response(mp, T, U)
     return control.TimeResponseData(T, Y, None, U, output_labels=list(mp.output_names),
-                                    input_labels=list(mp.input_names), sysname=f"{model.method}_plant",
+                                    input_labels=list(mp.input_names), sysname=mp.system_name,
                                     issiso=(len(mp.input_names) == 1 and len(mp.output_names) == 1))
 
 
@@ -237,4 +237,4 @@ def modal_frequency_response(model, omega, inputs=None, outputs=None, damping=No
         raise FlexlvError("omega must be a 1-D array of non-negative frequencies (rad/s)")
     H = modal_frf(mp, omega)
     return control.FrequencyResponseData(H, omega, inputs=list(mp.input_names), outputs=list(mp.output_names),
-                                         name=f"{model.method}_plant")
+                                         name=mp.system_name)

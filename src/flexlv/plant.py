@@ -17,9 +17,19 @@ small angle, at nominal thrust, rad); outputs ``<quantity>_<station>`` with
 quantity ``w, u, theta`` (m, m, rad), their rates ``wdot, udot, thetadot`` and
 accelerations ``wddot, uddot, thetaddot``, and station a named station
 (``gimbal, joint_lower, joint_upper, cg, nose``) or ``z<metres>`` on the main
-part (e.g. ``w_z30.5``); ``wbar_vehicle`` and ``ubar_vehicle`` are the
+part.  python-control refuses a ``.`` in a signal name, so a fractional
+station is spelled with ``p`` for the decimal point: ``w_z30p5`` is the
+transverse displacement at z = 30.5 m.  The natural spelling ``w_z30.5`` is
+accepted wherever an output is named and becomes ``w_z30p5`` in the returned
+system's output names (:func:`signal_name`).  ``wbar_vehicle`` and ``ubar_vehicle`` are the
 mass-weighted mean transverse and axial displacements of the whole vehicle,
 the displacement of the mass centre of Eq. (27).
+
+Each plant's system name is derived from the model, the method, the signals
+and the plant kind (:func:`system_name`), e.g.
+``double-compatible_delta_to_w_nose_flexible``, so that plants of one model
+interconnect without duplicate-name warnings; long names end in a short
+stable hash of the signal lists instead.
 """
 
 from __future__ import annotations
@@ -34,11 +44,15 @@ from .errors import FlexlvError
 from .model import StructuralModel
 
 __all__ = ["Rayleigh", "ModalPlant", "modal_plant", "plant", "modal_damping_coefficients",
-           "inertia_relief_projector", "DEFAULT_STATIONS", "QUANTITY_UNITS"]
+           "inertia_relief_projector", "signal_name", "system_name", "DEFAULT_STATIONS", "QUANTITY_UNITS",
+           "MINIMAL_RTOL"]
 
 #: Stations of the default outputs.
 DEFAULT_STATIONS = ("gimbal", "joint_lower", "joint_upper", "cg", "nose")
-_ORDER = {"": 0, "dot": 1, "ddot": 2}
+#: Relative coupling below which ``minimal=True`` drops a mode (see :meth:`ModalPlant.pruned`).
+MINIMAL_RTOL = 1e-12
+#: System names longer than this end in a hash of the signal lists instead.
+_MAX_NAME = 64
 #: Units of every output quantity.
 QUANTITY_UNITS = {
     "w": "m", "u": "m", "theta": "rad",
@@ -110,6 +124,49 @@ def inertia_relief_projector(model: StructuralModel) -> np.ndarray:
 MEAN_OUTPUTS = {"wbar_vehicle": "w", "ubar_vehicle": "u"}
 
 
+def signal_name(name: str) -> str:
+    """The python-control spelling of an output name: ``w_z30.5`` -> ``w_z30p5``.
+
+    Only the decimal point of a ``z<metres>`` station is rewritten; every
+    other name is returned unchanged.
+
+    Examples
+    --------
+    >>> signal_name("w_z30.5"), signal_name("theta_nose")
+    ('w_z30p5', 'theta_nose')
+    """
+    q, sep, station = str(name).partition("_")
+    if sep and station.startswith("z") and "." in station:
+        return f"{q}_{station.replace('.', 'p')}"
+    return str(name)
+
+
+def system_name(method: str, inputs: Sequence[str], outputs: Sequence[str], kind: str) -> str:
+    """Name of a plant: ``<method>_<inputs>_to_<outputs>_<kind>``, hashed when long.
+
+    Parameters
+    ----------
+    method : str
+        The model's method (``fem``, ``double-compatible``...).
+    inputs, outputs : sequence of str
+        Signal names, joined by ``+``.
+    kind : str
+        ``flexible``, ``free`` (free-flying) or ``physical``.
+
+    Returns
+    -------
+    str
+        At most 64 characters; above that ``<method>_<n_in>in_<n_out>out_<kind>_<hash>``
+        with an 8-hex-digit BLAKE2 hash of the signal lists (stable across runs).
+    """
+    full = f"{method}_{'+'.join(inputs)}_to_{'+'.join(outputs)}_{kind}"
+    if len(full) <= _MAX_NAME:
+        return full
+    import hashlib
+    digest = hashlib.blake2b(full.encode(), digest_size=4).hexdigest()
+    return f"{method}_{len(inputs)}in_{len(outputs)}out_{kind}_{digest}"
+
+
 def _parse_output(name: str) -> tuple[str, str, int]:
     if name in MEAN_OUTPUTS:
         return MEAN_OUTPUTS[name], "mean", 0
@@ -124,7 +181,7 @@ def _parse_output(name: str) -> tuple[str, str, int]:
     order = 2 if q.endswith("ddot") else 1 if q.endswith("dot") else 0
     if station.startswith("z"):
         try:
-            station = float(station[1:])
+            station = float(station[1:].replace("p", "."))
         except ValueError:
             pass
     return base, station, order
@@ -177,7 +234,7 @@ class ModalPlant:
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.where(self.freq_rad > 0, self.damp / (2 * np.where(self.freq_rad > 0, self.freq_rad, 1)), np.nan)
 
-    def pruned(self, rtol: float = 1e-12) -> "ModalPlant":
+    def pruned(self, rtol: float = MINIMAL_RTOL) -> "ModalPlant":
         """The same plant without the modes that no input excites or no output sees.
 
         A mode is dropped when ``|C_i| |B_i| <= rtol * max_j |C_j| |B_j|``
@@ -238,7 +295,13 @@ class ModalPlant:
         """The python-control plant with named inputs, outputs and states."""
         A, B, C, D = self.state_space_matrices()
         return control.ss(A, B, C, D, inputs=list(self.input_names), outputs=list(self.output_names),
-                          states=self.state_labels(), name=name or f"{self.method}_plant")
+                          states=self.state_labels(), name=name or self.system_name)
+
+    @property
+    def system_name(self) -> str:
+        """The derived system name (:func:`system_name`)."""
+        return system_name(self.method, self.input_names, self.output_names,
+                           "free" if self.n_rigid else "flexible")
 
     def dc_gain(self) -> np.ndarray:
         """Static gain (n_outputs, n_inputs) of the elastic modes.
@@ -287,8 +350,12 @@ def default_outputs(model: StructuralModel) -> list[str]:
 
 def modal_plant(model: StructuralModel, inputs: Sequence[str] | None = None,
                 outputs: Sequence[str] | None = None, damping=None, rigid_body: bool = True,
-                n_modes: int | None = None) -> ModalPlant:
-    """The modal-coordinate plant of a structural model (see :func:`plant`)."""
+                n_modes: int | None = None, minimal: bool = False) -> ModalPlant:
+    """The modal-coordinate plant of a structural model (see :func:`plant`).
+
+    ``minimal=True`` returns :meth:`ModalPlant.pruned` (tolerance
+    :data:`MINIMAL_RTOL`).
+    """
     if not isinstance(model, StructuralModel):
         raise FlexlvError(f"plant() takes a structural model (flexlv.fem_model or flexlv.reduce), "
                           f"got {type(model).__name__}")
@@ -314,14 +381,15 @@ def modal_plant(model: StructuralModel, inputs: Sequence[str] | None = None,
     freq = basis.freq_rad[keep]
     n_rigid = basis.n_rigid if rigid_body else 0
     damp = modal_damping_coefficients(freq, n_rigid, damping)
-    return ModalPlant(freq_rad=freq, damp=damp, B=Bm, C=C, order=np.array(orders, dtype=int),
-                      n_rigid=n_rigid, input_names=in_names, output_names=tuple(outputs),
-                      mode_labels=basis.labels[keep], method=model.method)
+    mp = ModalPlant(freq_rad=freq, damp=damp, B=Bm, C=C, order=np.array(orders, dtype=int),
+                    n_rigid=n_rigid, input_names=in_names, output_names=tuple(signal_name(o) for o in outputs),
+                    mode_labels=basis.labels[keep], method=model.method)
+    return mp.pruned() if minimal else mp
 
 
 def plant(model: StructuralModel, inputs: Sequence[str] | None = None, outputs: Sequence[str] | None = None,
           damping=None, rigid_body: bool = True, coordinates: str = "modal",
-          n_modes: int | None = None) -> control.StateSpace:
+          n_modes: int | None = None, minimal: bool = False) -> control.StateSpace:
     """A python-control plant of a structural model (FEM or reduced).
 
     Parameters
@@ -332,6 +400,8 @@ def plant(model: StructuralModel, inputs: Sequence[str] | None = None, outputs: 
         component (N).  ``delta`` is the linearised gimbal angle (rad).
     outputs : list of str, optional
         ``<quantity>_<station>``; default ``w, u, theta`` at every station.
+        A fractional station may be typed ``w_z30.5``; it is named
+        ``w_z30p5`` in the returned system (python-control forbids ``.``).
     damping : None, float, sequence or Rayleigh
         Modal damping ratio(s) of the elastic modes, or Rayleigh damping.
     rigid_body : bool
@@ -342,10 +412,19 @@ def plant(model: StructuralModel, inputs: Sequence[str] | None = None, outputs: 
         models, free-flying only).
     n_modes : int, optional
         Modes kept in the plant (default: all of a dense model).
+    minimal : bool
+        Drop the modes that the chosen inputs cannot reach or the chosen
+        outputs cannot see: mode i goes when ``|C_i| |B_i| <= 1e-12 max_j
+        |C_j| |B_j|`` (:data:`MINIMAL_RTOL`, column and row 2-norms), e.g. the
+        axial modes of a lateral path (delta -> w_nose on the double-compatible
+        model: 146 -> 70 states).  The FRF changes by at most that fraction of
+        the largest modal residue.  Modal coordinates only.
 
     Returns
     -------
     control.StateSpace
+        Named inputs, outputs and states; system name from
+        :func:`system_name` (e.g. ``double-compatible_delta_to_w_nose_flexible``).
 
     Examples
     --------
@@ -355,11 +434,13 @@ def plant(model: StructuralModel, inputs: Sequence[str] | None = None, outputs: 
     >>> sys.ninputs, sys.noutputs, sys.nstates
     (1, 1, 146)
     """
-    mp = modal_plant(model, inputs, outputs, damping, rigid_body, n_modes)
+    if coordinates not in ("modal", "physical"):
+        raise FlexlvError(f"coordinates must be 'modal' or 'physical', got {coordinates!r}")
+    if minimal and coordinates != "modal":
+        raise FlexlvError("minimal=True drops modes: it needs coordinates='modal'")
+    mp = modal_plant(model, inputs, outputs, damping, rigid_body, n_modes, minimal=minimal)
     if coordinates == "modal":
         return mp.to_statespace()
-    if coordinates != "physical":
-        raise FlexlvError(f"coordinates must be 'modal' or 'physical', got {coordinates!r}")
     if not rigid_body:
         raise FlexlvError("the flexible plant (rigid_body=False) drops rigid coordinates: use coordinates='modal'")
     basis = model.modal_analysis(n_modes)
@@ -388,4 +469,4 @@ def plant(model: StructuralModel, inputs: Sequence[str] | None = None, outputs: 
             D[k] = rows[k] @ Bss[n:]
     states = [f"q_{l}" for l in model.coordinate_labels] + [f"qdot_{l}" for l in model.coordinate_labels]
     return control.ss(A, Bss, Css, D, inputs=list(mp.input_names), outputs=list(mp.output_names),
-                      states=states, name=f"{model.method}_plant_physical")
+                      states=states, name=system_name(model.method, mp.input_names, mp.output_names, "physical"))

@@ -85,7 +85,8 @@ def compare_frequency_responses(models: dict, input: str, output: str, omega: np
     models : dict
         Method -> structural model; must contain ``"fem"`` to compute errors.
     input, output : str
-        Signal names as in :func:`flexlv.plant`.
+        Signal names as in :func:`flexlv.plant` (``w_z30.5`` is accepted and
+        named ``w_z30p5`` in the responses).
     omega : ndarray
         Frequencies (rad/s).
     damping : float
@@ -107,11 +108,11 @@ def compare_frequency_responses(models: dict, input: str, output: str, omega: np
         raise FlexlvError(f"solver must be 'modal' or 'python-control', got {solver!r}")
     systems, responses = {}, {}
     for m, model in models.items():
-        mp = modal_plant(model, [input], [output], damping, rigid_body=False).pruned()
+        mp = modal_plant(model, [input], [output], damping, rigid_body=False, minimal=True)
         systems[m] = mp.to_statespace(name=m)
         if solver == "modal":
             responses[m] = control.FrequencyResponseData(modal_frf(mp, omega), omega, name=m,
-                                                         inputs=[input], outputs=[output])
+                                                         inputs=list(mp.input_names), outputs=list(mp.output_names))
         else:
             responses[m] = control.frequency_response(systems[m], omega)
     errors = []
