@@ -119,9 +119,10 @@ def test_frequency_response_on_the_fem_plant(fem):
     H = np.asarray(got.complex)[:, 0, :]
     # the direct solve itself loses ~eps * cond(K - w^2 M) ~ 1e-9 at 0.7 Hz (rigid modes undamped)
     assert np.allclose(H, direct, rtol=1e-8, atol=0)
+    # python-control's (slycot) evaluation of the balanced plant against the same direct solve:
+    # observed 3.8e-9 (a plain [eta; eta_dot] realisation loses ~1e-6 here)
     err_pc = np.abs(np.asarray(ref.complex)[:, 0, :] - direct) / np.abs(direct)
-    assert np.all(np.abs(H - np.asarray(ref.complex)[:, 0, :]) / np.abs(direct) <= err_pc + 1e-8)
-    assert err_pc.max() < 1e-5
+    assert err_pc.max() < 4e-8
 
 
 def test_frequency_response_bad_input(fem):

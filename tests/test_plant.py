@@ -123,9 +123,14 @@ def test_hinf_of_difference_via_slycot(models):
     sub = {m: models[m] for m in ("fem", "double-compatible")}
     _, errors = compare_frequency_responses(sub, "F2_lat", "w_cg", omega, damping=0.02, hinf=True)
     e = errors[0]
-    # the H-inf norm bounds the error seen on any grid
-    assert e.hinf_diff is not None and e.hinf_rel < 1e-3
-    assert e.hinf_rel >= e.peak_normalised_error * 0.99
+    # observed hinf_rel 2.26e-5 (the double-compatible model's truncation error)
+    assert e.hinf_diff is not None and e.hinf_rel < 2.3e-4
+    # second route: the largest |G - G0| on a fine grid over six decades (modal FRF, no slycot) is the
+    # H-inf norm of the difference; observed ratio 1 - 7e-6
+    wf = 2 * np.pi * np.logspace(-2, 4, 40000)
+    r, _ = compare_frequency_responses(sub, "F2_lat", "w_cg", wf, damping=0.02, hinf=False)
+    peak = np.abs(np.asarray(r["double-compatible"].complex) - np.asarray(r["fem"].complex)).max()
+    assert e.hinf_diff * (1 - 1e-4) <= peak <= e.hinf_diff * (1 + 1e-6)
 
 
 def test_signals_are_named(fem):
@@ -172,3 +177,62 @@ def test_bad_frequency_band():
         frequency_grid(10.0, 5.0)
     with pytest.raises(FlexlvError, match="fmin must be a positive"):
         frequency_grid(0.0, 5.0)
+
+
+def test_minimal_plant_drops_the_unreachable_axial_modes_and_keeps_the_frf(models):
+    dc = models["double-compatible"]
+    kw = dict(inputs=["delta"], outputs=["w_nose"], damping=0.02, rigid_body=False)
+    full = plant(dc, **kw)
+    small = plant(dc, minimal=True, **kw)
+    # the lateral path cannot reach the 38 axial modes of the 73 elastic ones: 2 x 35 states remain
+    assert full.nstates == 146 and small.nstates == 70
+    # control.minreal (default tolerance) keeps all 146 states of the same plant: measured 146
+    omega = 2 * np.pi * np.logspace(-1, 3, 400)
+    H0 = np.asarray(control.frequency_response(full, omega).complex).ravel()
+    H = np.asarray(control.frequency_response(small, omega).complex).ravel()
+    assert np.abs(H - H0).max() <= 1e-12 * np.abs(H0).max()  # observed 1.5e-16
+    mp = modal_plant(dc, minimal=True, **kw)
+    assert mp.n_modes == 35 and modal_plant(dc, **kw).n_modes == 73
+    with pytest.raises(FlexlvError, match="minimal=True .* coordinates='modal'"):
+        plant(dc, coordinates="physical", minimal=True)
+
+
+def test_plant_names_are_unique_and_interconnect_without_warnings(models):
+    import warnings
+    dc = models["double-compatible"]
+    a = plant(dc, inputs=["delta"], outputs=["w_nose"], damping=0.02, rigid_body=False)
+    b = plant(dc, inputs=["delta"], outputs=["w_cg"], damping=0.02, rigid_body=False)
+    assert a.name == "double-compatible_delta_to_w_nose_flexible" and b.name != a.name
+    assert plant(dc, inputs=["delta"], outputs=["w_nose"]).name.endswith("_free")
+    long = plant(dc)  # 6 inputs, 15 outputs: hashed, stable
+    assert len(long.name) <= 64 and long.name == plant(dc).name and long.name.startswith("double-compatible_6in_")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sys = control.interconnect([a, b], inplist=["delta"], outlist=["w_nose", "w_cg"])
+    assert sys.ninputs == 1 and sys.noutputs == 2 and sys.nstates == a.nstates + b.nstates
+
+
+def test_fractional_station_is_spelled_with_p(models):
+    from flexlv.plant import signal_name
+    fem = models["fem"]
+    sys = plant(fem, inputs=["delta"], outputs=["w_z30.5", "theta_z30p5"], rigid_body=False)
+    assert sys.output_labels == ["w_z30p5", "theta_z30p5"]
+    # independent: the output row at z = 30.5 m, interpolated by the element's shape functions
+    mp = modal_plant(fem, inputs=["delta"], outputs=["w_z30.5"], rigid_body=False)
+    basis = fem.modal_analysis()
+    assert np.allclose(mp.C[0], fem.output_matrix("w", 30.5) @ basis.shapes[:, 3:], rtol=0, atol=1e-15)
+    assert signal_name("w_z30.5") == "w_z30p5" and signal_name("w_nose") == "w_nose"
+
+
+def test_bode_path_accepts_the_natural_fractional_name(models):
+    """What ``flexlv bode --output w_z30.5`` calls: the responses, and the figure's title and label."""
+    import matplotlib
+    matplotlib.use("Agg")
+    from flexlv import plots
+    sub = {m: models[m] for m in ("fem", "double-compatible")}
+    omega = frequency_grid(1.0, 50.0, 50)
+    responses, errors = compare_frequency_responses(sub, "delta", "w_z30.5", omega, damping=0.02, hinf=False)
+    assert all(r.output_labels == ["w_z30p5"] for r in responses.values())
+    fig = plots.bode_figure(responses, "delta", "w_z30.5", errors, 0.02, "m/rad")
+    assert "w_z30.5" in fig.texts[0].get_text() and "w_z30.5" in fig.axes[0].get_ylabel()
+    matplotlib.pyplot.close(fig)
