@@ -35,7 +35,7 @@ def save(fig, path) -> None:
     plt.close(fig)
 
 
-def frequency_ratio_figure(comparison, zoom=(0.999, 1.01)):
+def frequency_ratio_figure(comparison, zoom=(0.999, 1.01), published=None):
     """Fig. 3: omega'/omega_0 against mode number, full view and zoom.
 
     Parameters
@@ -43,6 +43,9 @@ def frequency_ratio_figure(comparison, zoom=(0.999, 1.01)):
     comparison : FrequencyComparison
     zoom : tuple of float
         Ratio range of the zoomed panel (Fig. 3b).
+    published : PublishedTable1, optional
+        Overlay the published ratios (published method / published FEM) as
+        unfilled markers, legend "published".
     """
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
     n = comparison.n_modes
@@ -53,6 +56,10 @@ def frequency_ratio_figure(comparison, zoom=(0.999, 1.01)):
                 continue
             st = _style(m, comparison.dofs[m])
             ax.plot(modes, comparison.ratio(m), markersize=4, **st)
+            if published is not None and m in published.natural_freq:
+                k = min(n, published.n_modes)
+                ax.plot(modes[:k], published.ratio(m)[:k], linestyle="none", marker="x", markersize=7,
+                        color=st.get("color"), label=f"{METHOD_STYLE.get(m, {}).get('label', m)}: published")
         ax.axhline(1.0, color="black", linewidth=0.8)
         ax.set_xlabel("mode number (first three are rigid: ratio undefined)")
         ax.set_ylabel(r"frequency ratio $\omega'/\omega_0$ (-)")

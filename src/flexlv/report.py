@@ -161,7 +161,7 @@ def reproduce(vehicle, out: str | Path = "flexlv-report", progress: Callable[[st
 def _build(vehicle, folder: Path, say, hinf: bool) -> None:
     from . import plots
     from .cms.reduce import ALL_METHODS, build_model
-    from .comparison import compare_frequencies, convergence_study
+    from .comparison import CB_HZ_CONVERSIONS, CB_VARIANTS, compare_frequencies, convergence_study
     from .response import compare_frequency_responses, flight_response, frequency_grid
     from .trajectory import ascent
 
@@ -174,9 +174,14 @@ def _build(vehicle, folder: Path, say, hinf: bool) -> None:
         say(f"{name} ({now - clock:.2f} s)")
         clock = now
 
-    rep.p("Every number and figure below was computed by flexlv when this report was written. "
-          "Published Table 1 values are not reproduced here; the FEM of this toolbox is the reference of "
-          "the ratio omega'/omega_0.")
+    from .comparison import craig_bampton_scan
+    from .published import paper_table1
+
+    pub = paper_table1()
+    rep.p("Every number and figure below was computed by flexlv when this report was written, and set beside "
+          f"the paper's published values where the paper prints them ({pub.source}). The FEM of this toolbox "
+          "is the reference of the ratio omega'/omega_0; the published ratios are published method / published "
+          "FEM.")
 
     # 1. models -----------------------------------------------------------
     models = {m: build_model(vehicle, m) for m in ALL_METHODS}
@@ -188,31 +193,103 @@ def _build(vehicle, folder: Path, say, hinf: bool) -> None:
     _write_csv(folder, "model_sizes.csv", ["model", "dofs", "size_rule"], size_rows)
 
     # 2. Table 1 and Fig. 3 -------------------------------------------------
-    cmp = compare_frequencies(vehicle, ALL_METHODS, 30, models=models)
-    headers = ["mode", "FEM (Hz)"]
-    for m in ALL_METHODS[1:]:
-        headers += [f"{m} (Hz)", f"{m} ratio"]
+    n_table = min(30, min(mdl.n_dofs for mdl in models.values()))
+    cmp = compare_frequencies(vehicle, ALL_METHODS, n_table, models=models)
+    n_pub = min(n_table, pub.n_modes)
+    n_rig = models["fem"].n_rigid
+    f_fem = cmp.natural_freq["fem"][n_rig:n_pub]
+    # the published values belong to the paper's vehicle only: recognised by its FEM frequencies
+    paper_like = n_rig == 3 and bool(np.all(np.abs(f_fem / pub.natural_freq["fem"][n_rig:n_pub] - 1) < 1e-3))
+    if not paper_like:
+        n_pub = 0
+
+    def rel(a: float, b: float) -> float:
+        return a / b - 1.0 if b > 0 else float("nan")
+
+    headers = ["mode"]
+    for m in ALL_METHODS:
+        headers += [f"{m} flexlv (Hz)", f"{m} published (Hz)", f"{m} flexlv/published - 1"]
     rows = []
-    for k in range(30):
-        row = [k + 1, float(cmp.natural_freq["fem"][k])]
-        for m in ALL_METHODS[1:]:
-            row += [float(cmp.natural_freq[m][k]), float(cmp.ratio(m)[k])]
+    for k in range(n_table):
+        row = [k + 1]
+        for m in ALL_METHODS:
+            f = float(cmp.natural_freq[m][k])
+            p = float(pub.natural_freq[m][k]) if k < n_pub else float("nan")
+            row += [f, p, rel(f, p)]
         rows.append(row)
+    ratio_headers = ["mode"] + [f"{m} ratio" for m in ALL_METHODS[1:]] + [f"{m} published ratio" for m in ALL_METHODS[1:]]
+    ratio_rows = [[k + 1] + [float(cmp.ratio(m)[k]) for m in ALL_METHODS[1:]]
+                  + [float(pub.ratio(m)[k]) if k < n_pub else float("nan") for m in ALL_METHODS[1:]]
+                  for k in range(n_table)]
     _write_csv(folder, "table1_frequencies.csv", headers, rows)
-    plots.save(plots.frequency_ratio_figure(cmp), folder / "fig3_frequency_ratio.png")
+    _write_csv(folder, "table1_ratios.csv", ratio_headers, ratio_rows)
+    plots.save(plots.frequency_ratio_figure(cmp, published=pub if paper_like else None), folder / "fig3_frequency_ratio.png")
     rep.h("2. Natural frequencies (Table 1) and frequency ratio (Fig. 3)")
-    rep.table(headers, rows, digits=8)
+    rep.p("Each model's frequencies from flexlv, the paper's published value, and their relative difference "
+          "(NaN for the rigid modes, printed 0 in the paper).")
+    if not paper_like:
+        rep.p("This vehicle is not the paper's (its FEM frequencies differ from the published FEM column by more "
+              "than 1e-3): the published columns are left empty (NaN) and the Craig-Bampton scan is omitted.")
+    rep.table(headers, rows, digits=10)
     err_rows = []
-    for m in ALL_METHODS[1:]:
-        e = np.abs(cmp.ratio(m)[3:] - 1)
-        err_rows.append([m, cmp.dofs[m], float(e.max()), float(np.median(e)), int(np.argmax(e)) + 4])
-    rep.table(["method", "DoFs", "max abs(ratio - 1)", "median abs(ratio - 1)", "worst mode"], err_rows, digits=3)
-    _write_csv(folder, "frequency_errors.csv", ["method", "dofs", "max_rel_error", "median_rel_error", "worst_mode"],
-               err_rows)
-    rep.img("fig3_frequency_ratio.png", "Fig. 3: omega'/omega_0 of the three synthesis methods, and zoom.")
+    for m in ALL_METHODS:
+        e_pub = np.abs(cmp.natural_freq[m][n_rig:n_pub] / pub.natural_freq[m][n_rig:n_pub] - 1) \
+            if paper_like else np.array([np.nan])
+        if m == "fem":
+            err_rows.append([m, cmp.dofs[m], float("nan"), float("nan"), "-", float(e_pub.max()),
+                             float(np.median(e_pub))])
+            continue
+        e = np.abs(cmp.ratio(m)[n_rig:] - 1)
+        err_rows.append([m, cmp.dofs[m], float(e.max()), float(np.median(e)), int(np.argmax(e)) + n_rig + 1,
+                         float(e_pub.max()), float(np.median(e_pub))])
+    err_headers = ["method", "DoFs", "max abs(ratio - 1)", "median abs(ratio - 1)", "worst mode",
+                   "max abs(flexlv/published - 1)", "median abs(flexlv/published - 1)"]
+    rep.table(err_headers, err_rows, digits=3)
+    _write_csv(folder, "frequency_errors.csv", ["method", "dofs", "max_rel_error", "median_rel_error", "worst_mode",
+                                                "max_rel_diff_published", "median_rel_diff_published"], err_rows)
+    rep.img("fig3_frequency_ratio.png", "Fig. 3: omega'/omega_0 of the three synthesis methods (lines: flexlv; "
+            "crosses: published), and zoom.")
     stage("Table 1 and Fig. 3")
 
-    study = convergence_study(vehicle, n_modes=30)
+    # the published fixed-interface column: what it is not, and what it is
+    if paper_like:
+        scan = craig_bampton_scan(vehicle, modes=(n_rig + 1, n_pub))
+        _write_csv(folder, "cb_scan.csv", scan.CSV_HEADERS, scan.csv_rows())
+        rep.h("2b. The published fixed-interface column: a scan of Craig-Bampton models")
+        rep.p(f"Every Craig-Bampton model of a grid of retained fixed-interface modes (each booster k1 in "
+              f"{min(scan.booster_grid)}-{max(scan.booster_grid)}, the core k2 in {min(scan.core_grid)}-"
+              f"{max(scan.core_grid)}; {len(scan.rows) // 2} models), in four variants, compared with the published "
+              f"fixed-interface column over modes {scan.modes[0]}-{scan.modes[1]}, with the exact rad/s -> Hz "
+              "conversion and with pi taken as 3.14. Nothing is fitted: each row is a model defined by its counts. "
+              "Variants: " + "; ".join(f"{k}: {v[0]}" for k, v in CB_VARIANTS.items()) + ". All rows: cb_scan.csv.")
+        scan_rows = []
+        for variant in CB_VARIANTS:
+            for conv in CB_HZ_CONVERSIONS:
+                for r in scan.best(1, variant=variant, hz_conversion=conv):
+                    scan_rows.append([variant, conv, r.booster_modes, r.core_modes, r.n_dofs, r.max_rel_diff,
+                                      r.median_rel_diff, "best of the grid"])
+        paper_counts = {p.name: p.retained_modes for p in vehicle.parts}
+        k2 = paper_counts.get(vehicle.main_part)
+        k1 = next((c for n, c in paper_counts.items() if n != vehicle.main_part), None)
+        try:
+            r = scan.row("textbook", k1, k2)
+            scan_rows.append(["textbook", r.hz_conversion, r.booster_modes, r.core_modes, r.n_dofs, r.max_rel_diff,
+                              r.median_rel_diff, "the vehicle file's counts (flexlv's fixed-interface model)"])
+        except FlexlvError:
+            pass  # counts outside the grid
+        rep.table(["variant", "Hz conversion", "k1 (booster)", "k2 (core)", "DoFs", "max abs(ours/published - 1)",
+                   "median abs(ours/published - 1)", "row"], scan_rows, digits=3)
+        best = scan.best(1)[0]
+        textbook = scan.best(1, variant="textbook", hz_conversion="2 pi")[0]
+        rep.p(f"Result: no textbook Craig-Bampton model (hinge boundary) of the grid reproduces the published "
+              f"column: the closest is {textbook.max_rel_diff:.3g} off at its worst mode (k1 = {textbook.booster_modes}, "
+              f"k2 = {textbook.core_modes}), and at the vehicle file's counts the difference reaches "
+              f"{scan_rows[-1][5]:.3g}. The best row of the whole scan is variant {best.variant}, k1 = "
+              f"{best.booster_modes}, k2 = {best.core_modes} ({best.n_dofs} DoFs), Hz conversion {best.hz_conversion}: "
+              f"max difference {best.max_rel_diff:.2g}, median {best.median_rel_diff:.2g}.")
+    stage("Craig-Bampton scan")
+
+    study = convergence_study(vehicle, n_modes=n_table)
     conv_rows = [[r["method"], " ".join(f"{k}={v}" for k, v in r["retained"].items()), r["dofs"],
                   r["max_rel_error"], r["median_rel_error"]] for r in study.rows]
     _write_csv(folder, "convergence.csv", ["method", "retained", "dofs", "max_rel_error", "median_rel_error"], conv_rows)
@@ -221,7 +298,7 @@ def _build(vehicle, folder: Path, say, hinf: bool) -> None:
     rep.p("Each part keeps the same fraction of its DoFs as component modes; the double-compatible method is "
           "capped at its largest admissible set (B Psi_d non-singular).")
     rep.table(["method", "retained", "DoFs", "max rel. error", "median rel. error"], conv_rows, digits=3)
-    rep.img("convergence.png", "Frequency error over the first 30 elastic modes against model size.")
+    rep.img("convergence.png", f"Frequency error over the first {n_table} elastic modes against model size.")
     stage("convergence study")
 
     # 3. Fig. 4 --------------------------------------------------------------
