@@ -221,7 +221,15 @@ def _build(vehicle, folder: Path, say, hinf: bool) -> None:
     ratio_rows = [[k + 1] + [float(cmp.ratio(m)[k]) for m in ALL_METHODS[1:]]
                   + [float(pub.ratio(m)[k]) if k < n_pub else float("nan") for m in ALL_METHODS[1:]]
                   for k in range(n_table)]
-    _write_csv(folder, "table1_frequencies.csv", headers, rows)
+    # table1_frequencies.csv keeps its earlier layout (FEM, then each method and its ratio) for its readers
+    old_headers = ["mode", "FEM (Hz)"]
+    for m in ALL_METHODS[1:]:
+        old_headers += [f"{m} (Hz)", f"{m} ratio"]
+    old_rows = [[k + 1, float(cmp.natural_freq["fem"][k])]
+                + [v for m in ALL_METHODS[1:] for v in (float(cmp.natural_freq[m][k]), float(cmp.ratio(m)[k]))]
+                for k in range(n_table)]
+    _write_csv(folder, "table1_frequencies.csv", old_headers, old_rows)
+    _write_csv(folder, "table1_published.csv", headers, rows)
     _write_csv(folder, "table1_ratios.csv", ratio_headers, ratio_rows)
     plots.save(plots.frequency_ratio_figure(cmp, published=pub if paper_like else None), folder / "fig3_frequency_ratio.png")
     rep.h("2. Natural frequencies (Table 1) and frequency ratio (Fig. 3)")
