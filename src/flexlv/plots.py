@@ -256,11 +256,11 @@ def loop_figure(omega, L, report, title: str = ""):
     for ax in axes[:2]:
         ax.set_xlabel("frequency (Hz)")
         ax.grid(True, which="both", alpha=0.3)
-    wc = report.rigid["crossover_rad_s"] / (2 * np.pi)
+    wc = report.full_loop.crossover_rad_s / (2 * np.pi)
     axes[0].axvline(wc, color="tab:green", ls="--", label=f"crossover {wc:.2f} Hz")
     for m in report.modes:
-        c = "tab:orange" if m["stabilised_by"] == "gain" else "tab:red"
-        axes[0].plot(m["freq_hz"], m["loop_gain_db"], "v", color=c)
+        c = "tab:orange" if m.stabilised_by == "gain" else "tab:red"
+        axes[0].plot(m.freq_hz, m.loop_gain_db, "v", color=c)
     axes[0].plot([], [], "v", color="tab:orange", label="bending peak, gain-stabilised")
     axes[0].plot([], [], "v", color="tab:red", label="bending peak, phase-stabilised")
     axes[0].legend(fontsize=7)
@@ -272,9 +272,9 @@ def loop_figure(omega, L, report, title: str = ""):
     axes[2].set_ylabel("|L| (dB)")
     axes[2].set_ylim(max(-80, mag_db.min()), min(60, mag_db.max() + 5))
     axes[2].grid(True, alpha=0.3)
-    r = report.rigid
-    axes[2].set_title(f"Nichols: GM {r['gain_margin_db']:.1f} dB, PM {r['phase_margin_deg']:.1f} deg, "
-                      f"DM {r['delay_margin_s'] * 1e3:.0f} ms", fontsize=9)
+    r = report.full_loop
+    axes[2].set_title(f"Nichols: GM {r.gain_margin_db:.1f} dB, PM {r.phase_margin_deg:.1f} deg, "
+                      f"DM {r.delay_margin_s * 1e3:.0f} ms (full loop, rigid band)", fontsize=9)
     axes[2].legend(fontsize=8)
     fig.suptitle(title or "Attitude loop broken at the actuator input", fontsize=10)
     fig.tight_layout()
@@ -307,28 +307,37 @@ def pole_map_figure(poles: dict, title: str = "Closed-loop poles"):
     return fig
 
 
-def closed_loop_flight_figure(result: dict, open_loop_traj, open_loop_response):
-    """Closed-loop flight against the paper's open-loop delta = theta - gamma program."""
-    t = result["time"]
+def closed_loop_flight_figure(result, open_loop_t, open_loop_delta, open_loop_response):
+    """Closed-loop flight against the paper's open-loop delta = theta - gamma program.
+
+    Parameters
+    ----------
+    result : ClosedLoopFlight
+    open_loop_t, open_loop_delta : ndarray
+        Time (s) and delta (rad) of the open-loop program.
+    open_loop_response : control.TimeResponseData
+        Elastic response to the open-loop program.
+    """
+    t = result.time
     fig, axes = plt.subplots(2, 2, figsize=(12, 7.5))
-    axes[0, 0].plot(t, np.degrees(result["theta_cmd"]), label="command (pitch program)")
-    axes[0, 0].plot(t, np.degrees(result["theta"]), "--", label="sensed attitude")
+    axes[0, 0].plot(t, np.degrees(result.theta_cmd), label="command (pitch program)")
+    axes[0, 0].plot(t, np.degrees(result.theta), "--", label="sensed attitude")
     axes[0, 0].set_ylabel("attitude change from lift-off (deg)")
     axes[0, 0].set_title("(a) attitude tracking")
-    axes[0, 1].plot(t, np.degrees(result["tracking_error"]), color="tab:red")
+    axes[0, 1].plot(t, np.degrees(result.tracking_error), color="tab:red")
     axes[0, 1].set_ylabel("tracking error (deg)")
     axes[0, 1].set_title("(b) attitude-tracking error")
-    axes[1, 0].plot(t, np.degrees(result["delta"]), label="closed loop: gimbal angle")
-    axes[1, 0].plot(open_loop_traj.t, np.degrees(open_loop_traj.delta), "--", label=r"paper: $\delta=\theta-\gamma$")
+    axes[1, 0].plot(t, np.degrees(result.delta), label="closed loop: gimbal angle")
+    axes[1, 0].plot(open_loop_t, np.degrees(open_loop_delta), "--", label=r"paper: $\delta=\theta-\gamma$")
     axes[1, 0].set_ylabel(r"$\delta$ (deg)")
     axes[1, 0].set_title("(c) thrust-vector angle")
-    d = result["deflections"]
-    k = list(d.output_labels).index("w_cg")
-    kn = list(d.output_labels).index("w_nose")
-    axes[1, 1].plot(d.time, d.outputs[k] * 1e3, label="closed loop, w_cg")
-    axes[1, 1].plot(d.time, d.outputs[kn] * 1e3, label="closed loop, w_nose")
-    ko = list(open_loop_response.output_labels).index("w_cg")
-    axes[1, 1].plot(open_loop_response.time, open_loop_response.outputs[ko] * 1e3, "--", label="paper program, w_cg")
+    d = result.deflections
+    shown = [o for o in d.output_labels if o.startswith("w_")][:2]
+    for o in shown:
+        axes[1, 1].plot(d.time, d.outputs[o] * 1e3, label=f"closed loop, {o}")
+    if shown and shown[0] in open_loop_response.output_labels:
+        axes[1, 1].plot(open_loop_response.time, open_loop_response.outputs[shown[0]] * 1e3, "--",
+                        label=f"paper program, {shown[0]}")
     axes[1, 1].set_ylabel("elastic deflection (mm)")
     axes[1, 1].set_title("(d) elastic deflections")
     for ax in axes.ravel():
@@ -341,8 +350,14 @@ def closed_loop_flight_figure(result: dict, open_loop_traj, open_loop_response):
     return fig
 
 
-def robustness_figure(rows: list):
-    """Smallest bending gain margin and rigid margins over the robustness box."""
+def robustness_figure(cases):
+    """Smallest bending gain margin and rigid-band margins over the robustness box.
+
+    Parameters
+    ----------
+    cases : sequence of RobustnessCase
+    """
+    rows = [c.row() for c in cases]
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.4))
     labels = [f"f x{r['freq_scale']:g}\nz {r['bending_damping'] * 100:g}%\nk x{r['effectiveness']:g}" for r in rows]
     x = np.arange(len(rows))
@@ -354,10 +369,10 @@ def robustness_figure(rows: list):
     axes[0].set_title("bending modes (green: all targets met; orange: stable, a target missed; red: unstable)",
                       fontsize=8)
     axes[0].legend(fontsize=8)
-    axes[1].plot(x, [r["gain_margin_db"] for r in rows], "o-", label="rigid GM (dB)")
-    axes[1].plot(x, [r["phase_margin_deg"] for r in rows], "s-", label="rigid PM (deg)")
+    axes[1].plot(x, [r["gain_margin_db"] for r in rows], "o-", label="GM (dB), full loop")
+    axes[1].plot(x, [r["phase_margin_deg"] for r in rows], "s-", label="PM (deg), full loop")
     axes[1].plot(x, [r["delay_margin_s"] * 100 for r in rows], "^-", label="delay margin (x10 ms)")
-    axes[1].set_title("rigid-body margins", fontsize=9)
+    axes[1].set_title("rigid-band margins of the full loop", fontsize=9)
     axes[1].legend(fontsize=8)
     for ax in axes:
         ax.set_xticks(x)

@@ -1,0 +1,28 @@
+"""Attitude control of the flexible vehicle: actuator, bending filters, the PD autopilot, margins, closed loop.
+
+The pitch-plane loop: the gimbal angle delta of all engines (through a TVC
+actuator with transport delay) drives the free-flying vehicle
+(:mod:`flexlv.pitch_plant`); attitude and rate sensors at a station see the
+rigid pitch plus the local mode slopes; a PD autopilot with a bending filter
+closes the loop.  Margins are computed band by band from the loop frequency
+response on a grid clustered at every lightly damped mode (python-control's
+``stability_margins`` goes through a transfer-function conversion that is
+unreliable with dozens of lightly damped modes), and cross-checked against
+the closed-loop poles of the ``control.interconnect`` system.
+
+Conventions: the plant's pitch gain is negative (a lateral thrust force below
+the mass centre pitches the nose the other way: theta'' = -mu delta, with
+mu = F z_cg / I the control effectiveness); the autopilot's gain sign absorbs
+it, so that the return ratio L(s) ~ (Kp + Kd s)/s^2 at low frequency.
+"""
+
+from .actuator import Actuator
+from .closed_loop import ClosedLoopFlight, closed_loop, closed_loop_flight, closed_loop_poles
+from .design import Autopilot, DesignTargets, design_autopilot
+from .filters import FilterSection, default_bending_filter
+from .margins import (BendingModeMargin, LoopMargins, MarginReport, loop_frequency_response, margin_grid, margins,
+                      nyquist_unstable_poles)
+
+__all__ = ["Actuator", "FilterSection", "default_bending_filter", "Autopilot", "DesignTargets", "design_autopilot",
+           "margin_grid", "loop_frequency_response", "LoopMargins", "BendingModeMargin", "MarginReport", "margins",
+           "nyquist_unstable_poles", "closed_loop", "closed_loop_poles", "closed_loop_flight", "ClosedLoopFlight"]

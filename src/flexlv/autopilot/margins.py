@@ -1,0 +1,261 @@
+"""Margins of the attitude loop from its frequency response, band by band, and a Nyquist count."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from ..errors import FlexlvError
+from ..pitch_plant import PitchPlant
+from ..plant import ModalPlant
+from .closed_loop import closed_loop_poles
+from .design import Autopilot, DesignTargets
+
+__all__ = ["margin_grid", "loop_frequency_response", "LoopMargins", "BendingModeMargin", "MarginReport", "margins",
+           "nyquist_unstable_poles"]
+
+
+def _eval_tf(G: control.TransferFunction, omega: np.ndarray) -> np.ndarray:
+    return np.asarray(G(1j * omega)).reshape(-1)
+
+
+def margin_grid(plant: PitchPlant, fmax_hz: float = 200.0, n_base: int = 4000, n_mode: int = 161) -> np.ndarray:
+    """Frequencies (rad/s): log-spaced, plus a dense cluster (+-15 half-power bandwidths) at every mode."""
+    w = [np.logspace(-3, np.log10(2 * np.pi * fmax_hz), n_base)]
+    for wi, ci in zip(plant.modal.freq_rad[1:], plant.modal.damp[1:]):
+        if wi > 2 * np.pi * fmax_hz:
+            continue
+        half = max(ci / 2, 1e-6 * wi)  # half-power half-width zeta wi
+        w.append(wi + half * np.linspace(-15, 15, n_mode))
+    w = np.unique(np.concatenate(w))
+    return w[w > 0]
+
+
+def loop_frequency_response(plant: PitchPlant, autopilot: Autopilot, omega: np.ndarray, rigid_only: bool = False):
+    """Return ratio L(jw) broken at the actuator input.
+
+    ``L = g (Kp P_theta + Kd P_q) A F``: with this sign the loop is a standard
+    negative-feedback loop (Nyquist about -1).
+    """
+    from ..modal_response import modal_frf
+    mp = plant.modal
+    if rigid_only:
+        mp = ModalPlant(mp.freq_rad[:1], mp.damp[:1], mp.B[:1], mp.C[:, :1], mp.order, 1, mp.input_names,
+                        mp.output_names, mp.mode_labels[:1], mp.method)
+    H = modal_frf(mp, omega)[:, 0, :]
+    A = _eval_tf(autopilot.actuator.transfer_function(), omega)
+    F = _eval_tf(autopilot.filter_tf(), omega)
+    return autopilot.gain * (autopilot.kp * H[0] + autopilot.kd * H[1]) * A * F
+
+
+def _crossings(x: np.ndarray, y: np.ndarray, level: float) -> list[tuple[int, float]]:
+    """Indices k and interpolated abscissae where y crosses ``level`` between k and k+1."""
+    s = y - level
+    idx = np.flatnonzero(np.sign(s[:-1]) * np.sign(s[1:]) < 0)
+    out = []
+    for k in idx:
+        t = s[k] / (s[k] - s[k + 1])
+        out.append((int(k), float(x[k] + t * (x[k + 1] - x[k]))))
+    return out
+
+
+def _wrap180(deg: np.ndarray) -> np.ndarray:
+    return (np.asarray(deg) + 180.0) % 360.0 - 180.0
+
+
+@dataclass(frozen=True)
+class LoopMargins:
+    """Classical margins of one loop in the rigid-body band.
+
+    Attributes
+    ----------
+    gain_margin_db : float
+        Smallest gain margin (dB) at the phase crossovers above the gain
+        crossover (``inf`` when there is none).
+    phase_margin_deg : float
+        Smallest phase margin (deg) over the gain crossovers.
+    delay_margin_s : float
+        Smallest phase margin / crossover frequency (s).
+    crossover_rad_s : float
+        Gain crossover of the smallest phase margin (rad/s).
+    """
+
+    gain_margin_db: float
+    phase_margin_deg: float
+    delay_margin_s: float
+    crossover_rad_s: float
+
+    def to_json(self) -> dict:
+        return {"gain_margin_db": self.gain_margin_db, "phase_margin_deg": self.phase_margin_deg,
+                "delay_margin_s": self.delay_margin_s, "crossover_rad_s": self.crossover_rad_s}
+
+
+@dataclass(frozen=True)
+class BendingModeMargin:
+    """How one bending mode is stabilised in the full loop.
+
+    Attributes
+    ----------
+    freq_hz : float
+        Natural frequency (Hz).
+    label : str
+    stabilised_by : {"gain", "phase"}
+        ``"gain"`` when the loop gain stays below 0 dB around the mode.
+    loop_gain_db : float
+        Peak of abs(L) (dB) within +-15 half-power bandwidths of the mode.
+    phase_margin_deg : float or None
+        Smallest phase margin at the gain crossings near the mode (None when
+        gain-stabilised).
+    meets_target : bool
+    """
+
+    freq_hz: float
+    label: str
+    stabilised_by: str
+    loop_gain_db: float
+    phase_margin_deg: float | None
+    meets_target: bool
+
+    def to_json(self) -> dict:
+        return {"freq_hz": self.freq_hz, "label": self.label, "stabilised_by": self.stabilised_by,
+                "loop_gain_db": self.loop_gain_db, "phase_margin_deg": self.phase_margin_deg,
+                "meets_target": self.meets_target}
+
+
+@dataclass(frozen=True)
+class MarginReport:
+    """Margins of the attitude loop.
+
+    Attributes
+    ----------
+    rigid_only : LoopMargins
+        Margins of the loop with the bending modes removed from the plant
+        (rigid pitch, actuator, delay and bending filter kept).
+    full_loop : LoopMargins
+        The same margins read from the full loop's frequency response (every
+        bending mode in the plant), over frequencies below half the first
+        bending frequency.
+    modes : tuple of BendingModeMargin
+        Per bending mode up to ``targets.bending_max_hz``.
+    closed_loop_stable : bool
+        From the closed-loop poles of the interconnected system.
+    max_pole_real : float
+        Largest real part of the closed-loop poles (1/s).
+    targets_met : bool
+        Every target of ``targets`` met by the full loop and every mode.
+    targets : DesignTargets
+    """
+
+    rigid_only: LoopMargins
+    full_loop: LoopMargins
+    modes: tuple
+    closed_loop_stable: bool
+    max_pole_real: float
+    targets_met: bool
+    targets: DesignTargets
+
+    def to_json(self) -> dict:
+        return {"rigid_only": self.rigid_only.to_json(), "full_loop": self.full_loop.to_json(),
+                "modes": [m.to_json() for m in self.modes], "closed_loop_stable": self.closed_loop_stable,
+                "max_pole_real": self.max_pole_real, "targets_met": self.targets_met}
+
+
+def _loop_margins(omega: np.ndarray, L: np.ndarray, what: str) -> LoopMargins:
+    """Gain, phase and delay margins of a loop FRF around its gain crossovers."""
+    mag = np.abs(L)
+    ph = np.degrees(np.unwrap(np.angle(L)))
+    gx = _crossings(np.log(omega), np.log(mag), 0.0)
+    if not gx:
+        raise FlexlvError(f"the {what} has no gain crossover on the grid; check the autopilot gains")
+    wc = [float(np.exp(x)) for _, x in gx]
+    pms = [float(_wrap180(np.interp(np.log(w), np.log(omega), ph)) + 180.0) for w in wc]
+    pms = [pm if pm <= 180 else pm - 360 for pm in pms]
+    k_pm = int(np.argmin(pms))
+    pm = pms[k_pm]
+    dm = min(np.radians(p) / w for p, w in zip(pms, wc)) if pm > 0 else 0.0
+    gms = []
+    for lev in range(-5, 2):
+        for _, x in _crossings(np.log(omega), ph, -180.0 + 360.0 * lev):
+            if float(np.exp(x)) > wc[-1]:
+                gms.append(-20 * np.log10(np.interp(x, np.log(omega), mag)))
+    gm = float(min(gms)) if gms else float("inf")
+    return LoopMargins(gm, float(pm), float(dm), wc[k_pm])
+
+
+def margins(plant: PitchPlant, autopilot: Autopilot, targets: DesignTargets | None = None,
+            omega: np.ndarray | None = None) -> MarginReport:
+    """Rigid-body and band-by-band bending margins, and the closed-loop verdict.
+
+    Parameters
+    ----------
+    plant : PitchPlant
+    autopilot : Autopilot
+    targets : DesignTargets, optional
+        Default :class:`DesignTargets`.
+    omega : ndarray, optional
+        Analysis grid (rad/s); default :func:`margin_grid` up to
+        max(200 Hz, 1.5 x ``targets.bending_max_hz``).
+
+    Returns
+    -------
+    MarginReport
+    """
+    targets = targets or DesignTargets()
+    omega = margin_grid(plant, fmax_hz=max(200.0, 1.5 * targets.bending_max_hz)) if omega is None else omega
+    for f in autopilot.filters:
+        if 2 * np.pi * f.freq_hz >= omega.max():
+            raise FlexlvError(f"filter frequency {f.freq_hz:g} Hz is above the analysis grid "
+                              f"(up to {omega.max() / (2 * np.pi):g} Hz); lower it or widen the grid")
+    rigid = _loop_margins(omega, loop_frequency_response(plant, autopilot, omega, rigid_only=True),
+                          "rigid-body loop")
+    # bending modes on the full loop
+    L = loop_frequency_response(plant, autopilot, omega)
+    band_top = 0.5 * plant.modal.freq_rad[1] if plant.n_bending else np.inf
+    low = omega < band_top
+    full = _loop_margins(omega[low], L[low], "full loop below half the first bending frequency")
+    mag = np.abs(L)
+    ph = np.degrees(np.unwrap(np.angle(L)))
+    modes = []
+    for wi, ci, lab in zip(plant.modal.freq_rad[1:], plant.modal.damp[1:], plant.modal.mode_labels[1:]):
+        if wi > 2 * np.pi * targets.bending_max_hz:
+            continue
+        half = max(ci / 2, 1e-6 * wi)
+        band = (omega >= wi - 15 * half) & (omega <= wi + 15 * half)
+        peak_db = float(20 * np.log10(mag[band].max()))
+        freq_hz = float(wi / (2 * np.pi))
+        if peak_db < 0:
+            modes.append(BendingModeMargin(freq_hz, lab, "gain", peak_db, None,
+                                           bool(-peak_db >= targets.bending_gain_margin_db)))
+        else:
+            ob, mb, pb = omega[band], mag[band], ph[band]
+            cross = _crossings(np.log(ob), np.log(mb), 0.0)
+            pmi = [float(abs(_wrap180(np.interp(x, np.log(ob), pb) + 180.0))) for _, x in cross]
+            p = min(pmi) if pmi else 0.0
+            modes.append(BendingModeMargin(freq_hz, lab, "phase", peak_db, p,
+                                           bool(p >= targets.bending_phase_margin_deg)))
+    poles = closed_loop_poles(plant, autopilot)
+    max_re = float(poles.real.max())
+    stable = bool(max_re < -1e-9)
+    met = (stable and full.gain_margin_db >= targets.gain_margin_db
+           and full.phase_margin_deg >= targets.phase_margin_deg
+           and full.delay_margin_s >= targets.delay_margin_s and all(m.meets_target for m in modes))
+    return MarginReport(rigid, full, tuple(modes), stable, max_re, bool(met), targets)
+
+
+def nyquist_unstable_poles(plant: PitchPlant, autopilot: Autopilot, omega: np.ndarray | None = None) -> int:
+    """Closed-loop right-half-plane poles by the Nyquist criterion, from the loop FRF alone.
+
+    The contour runs up the imaginary axis with a small indentation around
+    the rigid pitch double pole at s = 0 (where L ~ K/s^2 turns by -360 deg);
+    the open loop has no other right-half-plane pole, so the closed loop has
+    Z = -(winding of 1 + L)/360 unstable poles.  An independent check of the
+    pole computation.
+    """
+    omega = margin_grid(plant) if omega is None else omega
+    omega = np.concatenate([omega, np.logspace(np.log10(omega.max()) + 0.01, np.log10(omega.max()) + 3, 400)])
+    one_plus_L = 1.0 + loop_frequency_response(plant, autopilot, omega)
+    dphi = np.unwrap(np.angle(one_plus_L))
+    winding_deg = 2 * np.degrees(dphi[-1] - dphi[0]) - 360.0
+    return int(round(-winding_deg / 360.0))
