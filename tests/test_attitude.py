@@ -133,7 +133,7 @@ def test_control_effectiveness_is_thrust_times_arm_over_inertia(dc, vehicle):
 
 
 def test_closed_loop_flight_tracks_the_program(dc):
-    traj = ascent(np.linspace(0.0, 40.0, 401))
+    traj = ascent(np.linspace(0.0, 40.0, 401), vehicle=dc.vehicle)
     p = pitch_plant(dc)
     ap = design_autopilot(p)
     r = closed_loop_flight(dc, ap, p, traj, dt_s=5e-3)
@@ -210,7 +210,7 @@ def test_filter_above_nyquist_or_grid_is_refused(dc):
     p = pitch_plant(dc)
     ap = design_autopilot(p, filters=(FilterSection("lowpass", 150.0),))
     with pytest.raises(FlexlvError, match="above the Nyquist frequency 100 Hz"):
-        closed_loop_flight(dc, ap, p, ascent(np.linspace(0, 5, 51)), dt_s=5e-3)
+        closed_loop_flight(dc, ap, p, ascent(np.linspace(0, 5, 51), vehicle=dc.vehicle), dt_s=5e-3)
     ap = design_autopilot(p, filters=(FilterSection("lowpass", 500.0),))
     with pytest.raises(FlexlvError, match="above the analysis grid"):
         margins(p, ap)

@@ -5,9 +5,42 @@ import pytest
 
 import flexlv
 from flexlv import FlexlvError, PitchProgram
-from flexlv.trajectory import ascent, pitch_angle
+from flexlv.trajectory import ascent as _ascent, pitch_angle
 
-M, F, G = 225842.0, 5.9296e6, 9.81
+VEHICLE = flexlv.paper_vehicle()
+M, F, G = VEHICLE.mass_kg, VEHICLE.thrust_N, VEHICLE.gravity_m_s2
+
+
+def ascent(t=None, **kw):
+    """The paper vehicle's ascent (ascent() itself needs a vehicle)."""
+    return _ascent(t, vehicle=VEHICLE, **kw)
+
+
+def closed_form(t_s: float) -> tuple[float, float, float, float]:
+    """x, y, vx, vy at t of the paper's program, integrated exactly phase by phase.
+
+    Vertical [0, 7] s and constant pitch [87, 160] s: polynomials; pitch-over [7, 87] s with
+    theta = theta0 + w tau: x'' = a cos(theta0 + w tau), y'' = a sin(theta0 + w tau) - g integrate to
+    sines and cosines.
+    """
+    a = F / M
+    th0, th1 = np.pi / 2, np.deg2rad(30.0)
+    w = (th1 - th0) / 80.0
+    t1 = min(t_s, 7.0)
+    x, y, vx, vy = 0.0, 0.5 * (a - G) * t1**2, 0.0, (a - G) * t1
+    if t_s > 7.0:
+        tau = min(t_s, 87.0) - 7.0
+        th = th0 + w * tau
+        x, y, vx, vy = (
+            x + vx * tau + (a / w) * (-(np.cos(th) - np.cos(th0)) / w - np.sin(th0) * tau),
+            y + vy * tau + (a / w) * (-(np.sin(th) - np.sin(th0)) / w + np.cos(th0) * tau) - 0.5 * G * tau**2,
+            vx + (a / w) * (np.sin(th) - np.sin(th0)),
+            vy - (a / w) * (np.cos(th) - np.cos(th0)) - G * tau)
+    if t_s > 87.0:
+        tau = t_s - 87.0
+        ax, ay = a * np.cos(th1), a * np.sin(th1) - G
+        x, y, vx, vy = x + vx * tau + 0.5 * ax * tau**2, y + vy * tau + 0.5 * ay * tau**2, vx + ax * tau, vy + ay * tau
+    return x, y, vx, vy
 
 
 def test_vertical_phase_is_the_closed_form():
@@ -43,9 +76,26 @@ def test_end_of_powered_flight_near_the_papers_numbers():
     tr = ascent()
     # the paper: about 160 km downrange and 130 km high (with its unprinted g); DESIGN.md: ~140 km with g = 9.81
     assert 155e3 < tr.x[-1] < 165e3 and 135e3 < tr.y[-1] < 145e3
-    # regression pins of this implementation (not published values)
-    assert tr.x[-1] == pytest.approx(161557.014, rel=1e-8)
-    assert tr.y[-1] == pytest.approx(141593.539, rel=1e-8)
+
+
+@pytest.mark.parametrize("t_s", [5.0, 7.0, 30.0, 87.0, 120.0, 160.0])
+def test_whole_ascent_equals_the_closed_form(t_s):
+    """Every phase integrates exactly: the closed form is an independent reference for x, y, vx, vy."""
+    tr = ascent(np.array([0.0, t_s]))
+    x, y, vx, vy = closed_form(t_s)
+    got = np.array([tr.x[-1], tr.y[-1], tr.vx[-1], tr.vy[-1]])
+    ref = np.array([x, y, vx, vy])
+    assert np.abs(got - ref).max() <= 1e-13 * np.abs(ref).max()  # observed <= 2e-14 (DOP853, rtol 1e-12)
+
+
+def test_closed_form_catches_a_one_second_shift_of_the_program():
+    """The closed-form check is sharp: a pitch program shifted by 1 s moves x(160 s) by far more than its
+    tolerance (the 155-165 km range check alone would not see it)."""
+    shifted = PitchProgram((0.0, 8.0, 88.0, 160.0), (90.0, 90.0, 30.0, 30.0))
+    tr = ascent(np.array([0.0, 160.0]), pitch_program=shifted)
+    x, _, _, _ = closed_form(160.0)
+    assert 155e3 < tr.x[-1] < 165e3  # passes the loose range
+    assert abs(tr.x[-1] - x) > 1e6 * 1e-13 * x  # but not the closed form
 
 
 def test_result_does_not_depend_on_the_tolerance():
@@ -88,6 +138,13 @@ def test_parameters_override_the_vehicle():
 def test_bad_ascent_input(kwargs, match):
     with pytest.raises(FlexlvError, match=match):
         ascent(**kwargs)
+
+
+def test_ascent_needs_a_vehicle_or_every_parameter():
+    with pytest.raises(FlexlvError, match="needs a vehicle, or every parameter; missing: gravity_m_s2"):
+        _ascent(mass_kg=M, thrust_N=F, pitch_program=PitchProgram())
+    tr = _ascent(np.array([0.0, 7.0]), mass_kg=M, thrust_N=F, gravity_m_s2=G, pitch_program=PitchProgram())
+    assert tr.y[-1] == pytest.approx(0.5 * (F / M - G) * 49, rel=1e-12)
 
 
 def test_pitch_program_breakpoints_must_increase():

@@ -17,7 +17,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .errors import FlexlvError, check_time_grid
-from .vehicle import PitchProgram, Vehicle, paper_vehicle, validate_pitch_program
+from .vehicle import PitchProgram, Vehicle, validate_pitch_program
 
 __all__ = ["AscentParameters", "Ascent", "ascent", "pitch_angle", "flight_path_angle", "DEFAULT_DT_S"]
 
@@ -63,15 +63,35 @@ class AscentParameters:
             )
 
     @classmethod
-    def from_vehicle(cls, vehicle: Vehicle, **overrides) -> "AscentParameters":
-        """Mass, thrust, gravity and pitch program of a vehicle description."""
-        values = dict(mass_kg=vehicle.mass_kg, thrust_N=vehicle.thrust_N, gravity_m_s2=vehicle.gravity_m_s2,
-                      pitch_program=vehicle.pitch_program)
-        unknown = set(overrides) - set(values)
+    def from_vehicle(cls, vehicle: Vehicle | None, **overrides) -> "AscentParameters":
+        """Mass, thrust, gravity and pitch program of a vehicle description, with overrides.
+
+        Parameters
+        ----------
+        vehicle : Vehicle or None
+            Source of every parameter not overridden; None when all four are given.
+        **overrides
+            ``mass_kg``, ``thrust_N``, ``gravity_m_s2``, ``pitch_program``.
+        """
+        names = ("mass_kg", "thrust_N", "gravity_m_s2", "pitch_program")
+        unknown = set(overrides) - set(names)
         if unknown:
             raise FlexlvError(f"unknown ascent parameter(s) {', '.join(sorted(unknown))}; "
-                              f"known: {', '.join(values)}")
-        values.update({k: v for k, v in overrides.items() if v is not None})
+                              f"known: {', '.join(names)}")
+        given = {k: v for k, v in overrides.items() if v is not None}
+        if vehicle is None:
+            missing = [n for n in names if n not in given]
+            if missing:
+                raise FlexlvError(f"ascent() needs a vehicle, or every parameter; missing: {', '.join(missing)}")
+            return cls(**given)
+        if not isinstance(vehicle, Vehicle):
+            raise FlexlvError(f"ascent() takes a Vehicle, got {type(vehicle).__name__}")
+        if not vehicle.engines and "thrust_N" not in given:
+            raise FlexlvError(f"vehicle {vehicle.name!r} has no engines: the ascent needs a thrust "
+                              f"(add [[engines]] to the vehicle file or give thrust_N)")
+        values = dict(mass_kg=vehicle.mass_kg, thrust_N=vehicle.thrust_N, gravity_m_s2=vehicle.gravity_m_s2,
+                      pitch_program=vehicle.pitch_program)
+        values.update(given)
         return cls(**values)
 
 
@@ -135,8 +155,9 @@ def ascent(t: np.ndarray | None = None, vehicle: Vehicle | None = None, rtol: fl
         Strictly increasing times (s) from >= 0; default 0 to the end of the
         pitch program every 0.1 s.
     vehicle : Vehicle, optional
-        Source of the default mass, thrust, gravity and pitch program (the
-        paper's vehicle if omitted).
+        Source of the mass (structure plus added masses), total thrust,
+        gravity and pitch program.  Required unless all four are given as
+        parameters.
     rtol : float
         Relative tolerance of the integrator (absolute: 1e-9 m, 1e-12 m/s).
     **parameters
@@ -149,11 +170,11 @@ def ascent(t: np.ndarray | None = None, vehicle: Vehicle | None = None, rtol: fl
     Examples
     --------
     >>> import flexlv
-    >>> traj = flexlv.ascent()
+    >>> traj = flexlv.ascent(vehicle=flexlv.paper_vehicle())
     >>> round(traj.x[-1] / 1e3), round(traj.y[-1] / 1e3)   # km downrange, km high at 160 s
     (161, 142)
     """
-    p = AscentParameters.from_vehicle(vehicle or paper_vehicle(), **parameters)
+    p = AscentParameters.from_vehicle(vehicle, **parameters)
     prog = p.pitch_program
     if t is None:
         t = np.arange(0.0, prog.times_s[-1] + 0.5 * DEFAULT_DT_S, DEFAULT_DT_S)
