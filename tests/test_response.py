@@ -12,8 +12,8 @@ from flexlv.trajectory import ascent
 
 
 @pytest.fixture(scope="module")
-def short_traj():
-    return ascent(np.linspace(0.0, 30.0, 301))
+def short_traj(vehicle):
+    return ascent(np.linspace(0.0, 30.0, 301), vehicle=vehicle)
 
 
 def test_thrust_components_follow_delta(vehicle):
@@ -63,7 +63,7 @@ def test_response_oscillates_about_the_inertia_relief_static_deflection(reduced)
 
 
 def test_reduced_models_follow_the_fem(fem, reduced):
-    traj = ascent()
+    traj = ascent(vehicle=fem.vehicle)
     ref = flight_response(fem, traj, solver="modal")
     k = list(ref.output_labels).index("w_cg")
     errs = {}
