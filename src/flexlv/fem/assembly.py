@@ -18,7 +18,7 @@ import scipy.sparse as sp
 from ..errors import FlexlvError
 from ..vehicle import Vehicle
 from .component import QUANTITIES, BeamComponent
-from .element import COMPONENTS
+from .element import COMPONENTS, rigid_body_shapes
 
 __all__ = ["PartsFE", "fem_model", "DOF_SUFFIX"]
 
@@ -60,7 +60,9 @@ class PartsFE:
 
     @cached_property
     def components(self) -> tuple[BeamComponent, ...]:
-        return tuple(BeamComponent(p) for p in self.vehicle.parts)
+        v = self.vehicle
+        return tuple(BeamComponent(p, v.lumped_masses_on(p.name), v.distributed_masses_on(p.name))
+                     for p in v.parts)
 
     @cached_property
     def offsets(self) -> np.ndarray:
@@ -209,19 +211,11 @@ class PartsFE:
         """Part-space rigid-body shapes: axial, transverse, pitch about the mass centre.
 
         Pitch by a small angle phi moves a point at station z by
-        w = phi (z - z_cg) and rotates every section by theta = phi.
+        w = phi (z - z_cg) and rotates every section by theta = phi
+        (:func:`~flexlv.fem.element.rigid_body_shapes`).
         """
         z_cg = self.vehicle.mass_centre_z_m
-        shapes = np.zeros((self.n_dofs, 3))
-        for i, c in enumerate(self.components):
-            off = int(self.offsets[i])
-            z = c.node_z
-            w = off + 3 * np.arange(z.size)
-            shapes[w + 1, 0] = 1.0
-            shapes[w, 1] = 1.0
-            shapes[w, 2] = z - z_cg
-            shapes[w + 2, 2] = 1.0
-        return shapes
+        return np.vstack([rigid_body_shapes(c.node_z, z_cg) for c in self.components])
 
 
 def fem_model(vehicle: Vehicle):

@@ -1,0 +1,529 @@
+"""The vehicle: parts, joints, engines, stations, added masses, ascent data and study choices.
+
+A :class:`Vehicle` is pure data, validated on construction so that every
+later stage (FE model, reduction, plant, trajectory) can trust it.  Files are
+read by :meth:`Vehicle.from_toml` (format: ``docs/vehicle-file.md``).
+
+Conventions (``docs/design.md``): SI units; stations ``z`` (m) are measured
+along the vehicle axis from the gimbal plane upward; each part is a planar
+beam of one or more uniform segments, each meshed with equal frame elements.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from importlib import resources
+from pathlib import Path
+
+from ..errors import VehicleError
+from ._checks import (MAX_ELEMENTS, SECTION_SIZE, SLENDERNESS, identifier, in_bounds, number, positive,
+                      where)
+from .masses import DistributedMass, LumpedMass
+from .parts import Part
+from .study import StudySettings, derived_settings
+
+__all__ = ["Joint", "Engine", "Station", "PitchProgram", "validate_pitch_program", "Vehicle", "JOINT_TYPES",
+           "paper_vehicle", "PAPER_VEHICLE_FILE", "EXAMPLE_VEHICLES", "example_vehicle", "example_vehicle_file"]
+
+JOINT_TYPES = ("hinge", "rigid")
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A connection between two parts at a common station (a node of both).
+
+    ``kind="hinge"`` shares the transverse and axial translations (the
+    paper's joints: interface force, no moment); ``kind="rigid"`` shares the
+    rotation too.
+    """
+
+    part_a: str
+    part_b: str
+    z_m: float
+    kind: str = "hinge"
+
+    @property
+    def shared_components(self) -> tuple[str, ...]:
+        return ("w", "u") if self.kind == "hinge" else ("w", "u", "theta")
+
+
+@dataclass(frozen=True)
+class Engine:
+    """An engine: thrust ``thrust_N`` (N) acting at station ``z_m`` of ``part``.
+
+    The thrust is inclined by the gimbal angle delta from the axis: its
+    transverse component is F sin(delta) and its axial one F cos(delta).
+    """
+
+    name: str
+    part: str
+    z_m: float
+    thrust_N: float
+
+
+@dataclass(frozen=True)
+class Station:
+    """A named output station ``z_m`` (m) on ``part``."""
+
+    name: str
+    part: str
+    z_m: float
+
+
+@dataclass(frozen=True)
+class PitchProgram:
+    """Piecewise-linear pitch attitude theta(t) through breakpoints.
+
+    Parameters
+    ----------
+    times_s : tuple of float
+        Strictly increasing breakpoint times (s).
+    theta_deg : tuple of float
+        Pitch angle from the horizontal at each breakpoint (deg).
+    """
+
+    times_s: tuple[float, ...] = (0.0, 7.0, 87.0, 160.0)
+    theta_deg: tuple[float, ...] = (90.0, 90.0, 30.0, 30.0)
+
+    def __post_init__(self) -> None:
+        validate_pitch_program(self.times_s, self.theta_deg, None)
+
+
+def validate_pitch_program(times_s, theta_deg, source: str | None) -> None:
+    """Raise :class:`VehicleError` unless the breakpoints define a program."""
+    w = where(source)
+    for name, v, unit in (("times_s", times_s, "times (s)"), ("theta_deg", theta_deg, "angles (deg)")):
+        if isinstance(v, (str, bytes)) or not hasattr(v, "__len__"):
+            raise VehicleError(f"pitch program {name}{w} must be a list of {unit}, got {v!r}")
+    if len(times_s) < 2 or len(times_s) != len(theta_deg):
+        raise VehicleError(
+            f"pitch program{w}: times_s and theta_deg need the same length (>= 2), "
+            f"got {len(times_s)} and {len(theta_deg)}"
+        )
+    for i, (t, th) in enumerate(zip(times_s, theta_deg)):
+        number(t, f"pitch program times_s[{i}]", source)
+        number(th, f"pitch program theta_deg[{i}]", source)
+    for i in range(1, len(times_s)):
+        if not times_s[i] > times_s[i - 1]:
+            raise VehicleError(
+                f"pitch program times_s{w} must be strictly increasing: "
+                f"times_s[{i}] = {times_s[i]} follows {times_s[i - 1]}"
+            )
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """A complete planar vehicle description (validated on construction).
+
+    Parameters
+    ----------
+    name : str
+        Human-readable name.
+    parts : tuple of Part
+        The substructures, in synthesis order (the paper: booster 1, core,
+        booster 3).
+    joints : tuple of Joint
+    engines : tuple of Engine
+    stations : tuple of Station
+        Named output stations.  A station ``"cg"`` at the mass centre on the
+        main part is always added.
+    main_part : str
+        The part that carries the mass-centre station and bare ``z`` stations
+        (default: the longest part).
+    pitch_program : PitchProgram
+        The ascent attitude program (Section 2 of the paper).
+    gravity_m_s2 : float
+        Gravitational acceleration of the flat-Earth ascent (m/s^2).
+    source : str or None
+        The file the description came from, for error messages.
+    lumped_masses : tuple of LumpedMass
+        Rigid masses with pitch inertia at stations (engines, payload).
+    distributed_masses : tuple of DistributedMass
+        Non-structural mass per length over stretches (tanks, propellant).
+    study : StudySettings
+        The analysis choices the file gives (``None`` fields: derive them,
+        see :meth:`study_settings`).
+    """
+
+    name: str
+    parts: tuple[Part, ...]
+    joints: tuple[Joint, ...] = ()
+    engines: tuple[Engine, ...] = ()
+    stations: tuple[Station, ...] = ()
+    main_part: str | None = None
+    pitch_program: PitchProgram = field(default_factory=PitchProgram)
+    gravity_m_s2: float = 9.81
+    source: str | None = field(default=None, compare=False)
+    lumped_masses: tuple[LumpedMass, ...] = ()
+    distributed_masses: tuple[DistributedMass, ...] = ()
+    study: StudySettings = field(default_factory=StudySettings)
+
+    def __post_init__(self) -> None:
+        for name in ("parts", "joints", "engines", "stations", "lumped_masses", "distributed_masses"):
+            object.__setattr__(self, name, tuple(getattr(self, name)))
+        if self.main_part is None and self.parts and all(isinstance(p.length_m, (int, float)) for p in self.parts):
+            longest = max(self.parts, key=lambda p: p.length_m)
+            object.__setattr__(self, "main_part", longest.name)
+        self._validate()
+
+    # ------------------------------------------------------------------ access
+    @property
+    def part_names(self) -> tuple[str, ...]:
+        return tuple(p.name for p in self.parts)
+
+    def part(self, name: str) -> Part:
+        """The part called ``name`` (error lists the valid names)."""
+        for p in self.parts:
+            if p.name == name:
+                return p
+        raise VehicleError(
+            f"unknown part {name!r}{where(self.source)}; valid parts: {', '.join(self.part_names)}"
+        )
+
+    def lumped_masses_on(self, part: str) -> tuple[LumpedMass, ...]:
+        return tuple(m for m in self.lumped_masses if m.part == part)
+
+    def distributed_masses_on(self, part: str) -> tuple[DistributedMass, ...]:
+        return tuple(m for m in self.distributed_masses if m.part == part)
+
+    # ----------------------------------------------------------------- masses
+    def mass_moments(self) -> tuple[float, float, float]:
+        """Total mass (kg), first (kg m) and second (kg m^2) moments about z = 0.
+
+        Structure (with the sections' rotary inertia rho I in the second
+        moment), distributed masses (translational) and lumped masses (with
+        their own pitch inertia in the second moment).
+        """
+        m = s1 = s2 = 0.0
+        for p in self.parts:
+            a, b, c = p.mass_moments()
+            m, s1, s2 = m + a, s1 + b, s2 + c
+        for d in self.distributed_masses:
+            mu, a, b = d.mass_per_length_kg_m, d.z_from_m, d.z_to_m
+            m += mu * (b - a)
+            s1 += mu * (b**2 - a**2) / 2
+            s2 += mu * (b**3 - a**3) / 3
+        for lm in self.lumped_masses:
+            m += lm.mass_kg
+            s1 += lm.mass_kg * lm.z_m
+            s2 += lm.mass_kg * lm.z_m**2 + lm.pitch_inertia_kg_m2
+        return m, s1, s2
+
+    @property
+    def structural_mass_kg(self) -> float:
+        """Mass of the structure alone (kg): rho A L summed over parts and segments."""
+        return sum(p.mass_kg for p in self.parts)
+
+    @property
+    def mass_kg(self) -> float:
+        """Total mass (kg): structure, distributed and lumped masses (the ascent's constant mass)."""
+        return self.mass_moments()[0]
+
+    @property
+    def thrust_N(self) -> float:
+        """Total nominal thrust (N)."""
+        return sum(e.thrust_N for e in self.engines)
+
+    @property
+    def mass_centre_z_m(self) -> float:
+        """Station of the mass centre (m): Eq. (27) of the paper, with every mass included."""
+        m, s1, _ = self.mass_moments()
+        return s1 / m
+
+    @property
+    def pitch_inertia_kg_m2(self) -> float:
+        """Pitch moment of inertia about the mass centre (kg m^2), every mass and rotary inertia included."""
+        m, s1, s2 = self.mass_moments()
+        return s2 - s1**2 / m
+
+    # --------------------------------------------------------------- stations
+    def all_stations(self) -> tuple[Station, ...]:
+        """The named stations plus ``cg`` (the mass centre on the main part)."""
+        named = tuple(self.stations)
+        if any(s.name == "cg" for s in named):
+            return named
+        return named + (Station("cg", self.main_part, self.mass_centre_z_m),)
+
+    def station(self, name: str) -> Station:
+        for s in self.all_stations():
+            if s.name == name:
+                return s
+        valid = ", ".join(s.name for s in self.all_stations())
+        raise VehicleError(f"unknown station {name!r}; valid stations: {valid}, or a bare z in m")
+
+    def study_settings(self) -> StudySettings:
+        """The file's ``[study]`` choices with every missing one derived from the vehicle.
+
+        Defaults: every named station plus ``cg``; FRF input ``delta``; FRF
+        outputs ``w`` at ``cg`` and at the highest named station of the main
+        part (else at its top, ``w_z<top>``); band 0.5-200 Hz; FRF damping
+        0.02; flight damping 0.01; flight outputs ``w`` at every station,
+        ``u`` at the lowest and highest station and ``wbar_vehicle``; no zoom
+        window; no sensor station.  ``n_modes`` stays None when not given
+        (the consumer caps it by the smallest model).
+        """
+        return derived_settings(self.study, self)
+
+    def refined(self, factor: int) -> "Vehicle":
+        """The same vehicle with every part's (segment's) element count multiplied by ``factor``.
+
+        Joints, engines and stations stay on nodes because they sat on nodes
+        of the coarse mesh.  Retained-mode counts are kept as they are.
+        """
+        if isinstance(factor, bool) or not isinstance(factor, int) or factor < 1:
+            raise VehicleError(f"refinement factor must be an integer >= 1, got {factor!r}")
+        worst = max(self.parts, key=lambda p: p.n_elements)
+        if worst.n_elements * factor > MAX_ELEMENTS:
+            raise VehicleError(f"refinement factor {factor} gives part {worst.name!r} "
+                               f"{worst.n_elements * factor} elements, more than {MAX_ELEMENTS}; use a smaller factor")
+        parts = tuple(p.refined(factor) for p in self.parts)
+        return replace(self, parts=parts, name=f"{self.name} (mesh x{factor})")
+
+    # -------------------------------------------------------------- validation
+    def _validate(self) -> None:
+        src = self.source
+        w = where(src)
+        if not self.parts:
+            raise VehicleError(f"vehicle{w} has no parts; add at least one [[parts]] table")
+        for i, p in enumerate(self.parts):
+            _validate_part(p, i, src)
+        names = [p.name for p in self.parts]
+        dup = {n for n in names if names.count(n) > 1}
+        if dup:
+            raise VehicleError(f"part names{w} must be unique; repeated: {', '.join(sorted(dup))}")
+        if self.main_part is not None and self.main_part not in names:
+            raise VehicleError(
+                f"vehicle.main_part{w} = {self.main_part!r} is not a part; valid parts: {', '.join(names)}"
+            )
+        by_name = {p.name: p for p in self.parts}
+
+        def on_part(tag: str, pn: str, z, zname: str = "z_m") -> float:
+            if pn not in by_name:
+                raise VehicleError(f"{tag}.part{w} names unknown part {pn!r}; valid parts: {', '.join(names)}")
+            z = number(z, f"{tag}.{zname}", src)
+            p = by_name[pn]
+            if not p.contains(z):
+                raise VehicleError(f"{tag}.{zname}{w} = {z:g} m is outside part {pn!r} "
+                                   f"[{p.z_bottom_m:g}, {p.z_top_m:g}] m")
+            return z
+
+        self._validate_joints(by_name, names)
+        for i, e in enumerate(self.engines):
+            tag = f"engines[{i}] ({e.name!r})"
+            identifier(e.name, f"engines[{i}].name", src)
+            if e.part not in by_name:
+                raise VehicleError(f"{tag}.part{w} names unknown part {e.part!r}; valid parts: {', '.join(names)}")
+            in_bounds(e.thrust_N, "thrust_N", f"{tag}.thrust_N", src)
+            on_part(tag, e.part, e.z_m)
+        for i, s in enumerate(self.stations):
+            tag = f"stations[{i}] ({s.name!r})"
+            identifier(s.name, f"stations[{i}].name", src)
+            on_part(tag, s.part, s.z_m)
+        for i, m in enumerate(self.lumped_masses):
+            tag = f"lumped_masses[{i}] ({m.name!r})"
+            identifier(m.name, f"lumped_masses[{i}].name", src)
+            on_part(tag, m.part, m.z_m)
+            in_bounds(m.mass_kg, "mass_kg", f"{tag}.mass_kg", src)
+            in_bounds(m.pitch_inertia_kg_m2, "pitch_inertia_kg_m2", f"{tag}.pitch_inertia_kg_m2", src)
+        for i, d in enumerate(self.distributed_masses):
+            tag = f"distributed_masses[{i}] ({d.name!r})"
+            identifier(d.name, f"distributed_masses[{i}].name", src)
+            a = on_part(tag, d.part, d.z_from_m, "z_from_m")
+            b = on_part(tag, d.part, d.z_to_m, "z_to_m")
+            if not b > a:
+                raise VehicleError(f"{tag}{w}: z_to_m = {b:g} m must be above z_from_m = {a:g} m")
+            in_bounds(d.mass_per_length_kg_m, "mass_per_length_kg_m", f"{tag}.mass_per_length_kg_m", src)
+        self._validate_names()
+        in_bounds(self.gravity_m_s2, "gravity_m_s2", "trajectory.gravity_m_s2", src)
+        if not isinstance(self.pitch_program, PitchProgram):
+            raise VehicleError(f"pitch_program{w} must be a PitchProgram")
+        if not isinstance(self.study, StudySettings):
+            raise VehicleError(f"study{w} must be a StudySettings")
+        self.study.validate(self, src)
+
+    def _validate_joints(self, by_name: dict, names: list[str]) -> None:
+        src = self.source
+        w = where(src)
+        seen: dict = {}
+        for i, j in enumerate(self.joints):
+            tag = f"joints[{i}]"
+            for pn in (j.part_a, j.part_b):
+                if pn not in by_name:
+                    raise VehicleError(
+                        f"{tag}{w} names unknown part {pn!r}; valid parts: {', '.join(names)}"
+                    )
+            if j.part_a == j.part_b:
+                raise VehicleError(f"{tag}{w} joins part {j.part_a!r} to itself; name two different parts")
+            if j.kind not in JOINT_TYPES:
+                raise VehicleError(f"{tag}.type{w} = {j.kind!r}; use one of {', '.join(JOINT_TYPES)}")
+            number(j.z_m, f"{tag}.z_m", src)
+            nodes = []
+            for pn in (j.part_a, j.part_b):
+                p = by_name[pn]
+                k = p.node_at(j.z_m)
+                if k is None:
+                    spacing = (f"nodes every {p.element_length_m:g} m" if p.element_length_m is not None
+                               else "nodes at the segments' element ends")
+                    raise VehicleError(
+                        f"{tag}.z_m{w} = {j.z_m} m is not a node of part {pn!r} "
+                        f"({spacing} from z = {p.z_bottom_m:g} to "
+                        f"{p.z_top_m:g} m); move the joint to a node or change n_elements"
+                    )
+                nodes.append((pn, k))
+            key = frozenset(nodes)
+            if key in seen:
+                raise VehicleError(f"{tag}{w} joins {j.part_a!r} and {j.part_b!r} at z = {j.z_m:g} m, as "
+                                   f"joints[{seen[key]}] already does; keep one joint per pair and station")
+            seen[key] = i
+        if len(self.parts) > 1:
+            # the joint graph must connect every part, else a part floats free
+            parent = {n: n for n in names}
+
+            def find(n: str) -> str:
+                while parent[n] != n:
+                    n = parent[n]
+                return n
+
+            for j in self.joints:
+                parent[find(j.part_a)] = find(j.part_b)
+            root = find(self.main_part)
+            loose = [n for n in names if find(n) != root]
+            if loose:
+                raise VehicleError(f"part(s) {', '.join(repr(n) for n in loose)}{w} are connected to nothing "
+                                   f"joined to the main part {self.main_part!r}; add [[joints]] linking them, "
+                                   f"or remove them")
+
+    def _validate_names(self) -> None:
+        w = where(self.source)
+        kinds = (("part", self.parts), ("engine", self.engines), ("station", self.stations),
+                 ("lumped mass", self.lumped_masses), ("distributed mass", self.distributed_masses))
+        owner: dict[str, str] = {}
+        for kind, items in kinds:
+            names = [x.name for x in items]
+            dup = sorted({n for n in names if names.count(n) > 1})
+            if dup:
+                raise VehicleError(f"{kind} names{w} must be unique; repeated: {', '.join(dup)}")
+            for n in names:
+                if n in owner:
+                    raise VehicleError(f"name {n!r}{w} is used by a {owner[n]} and a {kind}; give every part, "
+                                       f"engine, station and mass its own name")
+                owner[n] = kind
+
+    # --------------------------------------------------------------------- I/O
+    @classmethod
+    def from_toml(cls, path: str | Path) -> "Vehicle":
+        """Read and validate a vehicle file (format: ``docs/vehicle-file.md``).
+
+        Parameters
+        ----------
+        path : str or Path
+            A TOML file with ``[vehicle]``, ``[[parts]]`` (optionally with
+            ``[[parts.segments]]``), ``[[joints]]``, ``[[engines]]``,
+            ``[[stations]]``, ``[[lumped_masses]]``, ``[[distributed_masses]]``,
+            ``[trajectory]`` and ``[study]`` tables.
+
+        Raises
+        ------
+        VehicleError
+            The file is missing, is not UTF-8 text, is not valid TOML (the
+            message gives the line), or describes an invalid vehicle (the
+            message names the field).
+
+        Examples
+        --------
+        >>> from flexlv import Vehicle, PAPER_VEHICLE_FILE
+        >>> v = Vehicle.from_toml(PAPER_VEHICLE_FILE)
+        >>> [p.name for p in v.parts]
+        ['booster1', 'core', 'booster3']
+        """
+        from ._toml import read_vehicle_file
+        return read_vehicle_file(cls, path)
+
+    @classmethod
+    def from_dict(cls, data, source: str | None = None) -> "Vehicle":
+        """Build a vehicle from the parsed TOML mapping (see :meth:`from_toml`)."""
+        from ._toml import vehicle_from_dict
+        return vehicle_from_dict(cls, data, source)
+
+
+def _validate_part(p: Part, i: int, src: str | None) -> None:
+    w = where(src)
+    if not isinstance(p, Part):
+        raise VehicleError(f"parts[{i}]{w} must be a Part, got {type(p).__name__}")
+    identifier(p.name, f"parts[{i}].name", src)
+    tag = f"parts[{i}] ({p.name!r})"
+    sections = p.sections
+    for k, s in enumerate(sections):
+        st = f"{tag}.segments[{k}]" if p.is_stepped else tag
+        in_bounds(s.length_m, "length_m", f"{st}.length_m", src)
+        positive(s.n_elements, f"{st}.n_elements", src, integer=True)
+        if s.n_elements > MAX_ELEMENTS:
+            raise VehicleError(f"{st}.n_elements{w} = {s.n_elements} is more than {MAX_ELEMENTS} elements, "
+                               f"beyond what the FE solvers can hold and solve accurately; use fewer")
+        in_bounds(s.E_Pa, "E_Pa", f"{st}.E_Pa", src)
+        positive(s.A_m2, f"{st}.A_m2", src)
+        positive(s.I_m4, f"{st}.I_m4", src)
+        in_bounds(s.density_kg_m3, "density_kg_m3", f"{st}.density_kg_m3", src)
+    L_part = p.length_m
+    in_bounds(L_part, "length_m", f"{tag}.length_m", src)
+    for k, s in enumerate(sections):
+        st = f"{tag}.segments[{k}]" if p.is_stepped else tag
+        size = math.sqrt(s.A_m2) / L_part
+        if not SECTION_SIZE[0] <= size <= SECTION_SIZE[1]:
+            raise VehicleError(f"{st}.A_m2{w} = {s.A_m2!r}: the section size sqrt(A) = {math.sqrt(s.A_m2):.3g} m "
+                               f"is {size:.3g} times the part length {L_part:g} m, outside "
+                               f"[{SECTION_SIZE[0]:g}, {SECTION_SIZE[1]:g}]: not a beam; check A_m2 and length_m")
+        r = math.sqrt(s.I_m4 / s.A_m2)
+        if not SLENDERNESS[0] <= r / L_part <= SLENDERNESS[1]:
+            raise VehicleError(
+                f"{st}.I_m4{w} = {s.I_m4!r}: the radius of gyration sqrt(I/A) = {r:.3g} m is {r / L_part:.3g} "
+                f"times the part length {L_part:g} m, outside [{SLENDERNESS[0]:g}, {SLENDERNESS[1]:g}]: "
+                + ("thicker than long, not a beam" if r / L_part > SLENDERNESS[1] else
+                   "so slender that its bending stiffness is lost in the round-off of its axial stiffness")
+                + "; check I_m4 and A_m2")
+    z = number(p.z_bottom_m, f"{tag}.z_bottom_m", src)
+    if z != 0:
+        in_bounds(z, "z_m", f"{tag}.z_bottom_m", src)
+    if p.retained_modes is not None:
+        positive(p.retained_modes, f"{tag}.retained_modes", src, integer=True)
+
+
+#: Path of the shipped vehicle file of the paper.
+PAPER_VEHICLE_FILE = Path(str(resources.files("flexlv") / "data" / "paper_vehicle.toml"))
+
+#: Names of the example vehicles shipped in ``flexlv/data/examples`` (see :func:`example_vehicle`).
+EXAMPLE_VEHICLES = ("single_beam", "two_part", "five_part", "stepped_tanks")
+
+
+def paper_vehicle() -> Vehicle:
+    """The strap-on vehicle of the paper (core stage plus two boosters).
+
+    Examples
+    --------
+    >>> import flexlv
+    >>> v = flexlv.paper_vehicle()
+    >>> round(v.mass_centre_z_m, 2)
+    23.57
+    """
+    return Vehicle.from_toml(PAPER_VEHICLE_FILE)
+
+
+def example_vehicle_file(name: str) -> Path:
+    """Path of the shipped example vehicle ``name`` (one of :data:`EXAMPLE_VEHICLES`)."""
+    if name not in EXAMPLE_VEHICLES:
+        raise VehicleError(f"unknown example vehicle {name!r}; examples: {', '.join(EXAMPLE_VEHICLES)}")
+    return Path(str(resources.files("flexlv") / "data" / "examples" / f"{name}.toml"))
+
+
+def example_vehicle(name: str) -> Vehicle:
+    """A shipped example vehicle: ``single_beam``, ``two_part``, ``five_part`` or ``stepped_tanks``.
+
+    Examples
+    --------
+    >>> from flexlv.vehicle import example_vehicle
+    >>> [p.name for p in example_vehicle("two_part").parts]
+    ['stage1', 'stage2']
+    """
+    return Vehicle.from_toml(example_vehicle_file(name))
+
