@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from flexlv.fem import BeamComponent, frame_element
+from flexlv.fem import BeamComponent, frame_element, line_mass_matrices, point_mass_matrix, rigid_body_shapes
+from flexlv.fem.element import AXIAL_IDX, BENDING_IDX, COMPONENTS
 from flexlv.fem.component import QUANTITIES
 from conftest import single_beam_vehicle
 
@@ -94,15 +95,66 @@ def test_free_free_axial_converges_at_second_order():
     assert np.all(rate > 1.9) and np.all(rate < 2.1)  # linear bar, consistent mass: O(h^2)
 
 
-def test_rotary_inertia_lowers_bending_frequencies_like_a_rayleigh_beam():
-    # Rayleigh quotient with the rotary inertia added: to first order
-    # f_R / f_EB = 1 - (r^2/2) int(phi'^2)/int(phi^2), of order (beta r / L)^2 -- only the sign
-    # and that order of magnitude are checked here.
-    fb0, _ = _free_free_frequencies(32, rotary_inertia=False)
-    fb1, _ = _free_free_frequencies(32, rotary_inertia=True)
-    r2 = I / A / 10.0**2
-    assert np.all(fb1 < fb0)
-    assert np.all((1 - fb1 / fb0) < 50 * r2 * BETA_L**2)
+def _gauss_integral(f, l, n=6):
+    """int_0^l f(x) dz by Gauss-Legendre in the local coordinate x = z / l (exact for polynomials of degree < 2n)."""
+    g, w = np.polynomial.legendre.leggauss(n)
+    x = (g + 1) / 2
+    return l / 2 * sum(wk * f(xk) for xk, wk in zip(x, w))
+
+
+def test_rotary_inertia_term_is_exactly_rho_I_over_30l_and_the_integral_of_its_shape_functions():
+    l = 1.7
+    _, M1 = frame_element(E, A, I, RHO, l)
+    _, M0 = frame_element(E, A, I, RHO, l, rotary_inertia=False)
+    formula = RHO * I / (30 * l) * np.array([
+        [36, 3 * l, -36, 3 * l], [3 * l, 4 * l**2, -3 * l, -l**2],
+        [-36, -3 * l, 36, -3 * l], [3 * l, -l**2, -3 * l, 4 * l**2]])
+    diff = (M1 - M0)[np.ix_(BENDING_IDX, BENDING_IDX)]
+    # exact to the round-off of the subtraction (observed 1.1e-15 against entries of M of 17)
+    eps = 4 * np.finfo(float).eps * np.abs(M1).max()
+    assert np.abs(diff - formula).max() <= eps
+    assert np.all((M1 - M0)[np.ix_(AXIAL_IDX, AXIAL_IDX)] == 0)
+    # second route: int rho I N_theta^T N_theta dz with N_theta = dN_w/dz written out here
+    def n_theta(x):
+        return np.array([(-6 * x + 6 * x**2) / l, 1 - 4 * x + 3 * x**2, (6 * x - 6 * x**2) / l, -2 * x + 3 * x**2])
+    quad = _gauss_integral(lambda x: RHO * I * np.outer(n_theta(x), n_theta(x)), l)
+    assert np.abs(diff - quad).max() <= eps
+
+
+def test_line_mass_over_a_whole_element_is_the_consistent_translational_mass():
+    l = 0.9
+    _, M0 = frame_element(E, A, I, RHO, l, rotary_inertia=False)
+    Ml = line_mass_matrices(RHO * A, l)
+    assert np.abs(Ml - M0).max() <= 1e-14 * np.abs(M0).max()
+    # split at x = 0.3: the two pieces add up to the whole
+    assert np.allclose(line_mass_matrices(RHO * A, l, 0.0, 0.3) + line_mass_matrices(RHO * A, l, 0.3, 1.0), M0,
+                       rtol=0, atol=1e-14 * np.abs(M0).max())
+
+
+def test_point_mass_at_a_node_loads_only_that_node():
+    l, m, J = 2.0, 5.0, 3.0
+    P = point_mass_matrix(m, J, l, 1.0)
+    expected = np.zeros((6, 6))
+    expected[3, 3] = expected[4, 4] = m
+    expected[5, 5] = J
+    assert np.abs(P - expected).max() < 1e-15
+    # between nodes: a rigid translation sees the whole mass, a rigid rotation about node 1 sees m x^2 l^2 + J
+    x = 0.3
+    P = point_mass_matrix(m, J, l, x)
+    R = rigid_element_modes(l)
+    assert R[:, 0] @ P @ R[:, 0] == pytest.approx(m, rel=1e-14)
+    assert R[:, 1] @ P @ R[:, 1] == pytest.approx(m, rel=1e-14)
+    assert R[:, 2] @ P @ R[:, 2] == pytest.approx(m * (x * l)**2 + J, rel=1e-14)
+
+
+def test_rigid_body_shapes_follow_the_dof_layout():
+    z = np.array([0.0, 1.5, 4.0])
+    r = rigid_body_shapes(z, 1.0)
+    assert r.shape == (9, 3)
+    w, u, th = (COMPONENTS.index(c) for c in ("w", "u", "theta"))
+    assert np.all(r[u::3, 0] == 1) and np.all(r[w::3, 0] == 0) and np.all(r[th::3, 0] == 0)
+    assert np.all(r[w::3, 1] == 1) and np.all(r[u::3, 1] == 0)
+    assert np.allclose(r[w::3, 2], z - 1.0) and np.all(r[th::3, 2] == 1) and np.all(r[u::3, 2] == 0)
 
 
 def test_component_matches_element_assembly_and_interpolates_hermite_exactly():

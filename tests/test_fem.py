@@ -15,7 +15,8 @@ def test_paper_fem_size_and_rigid_modes(fem):
     assert fem.n_rigid == 3
     f = fem.frequencies(4)
     assert np.all(f[:3] == 0)
-    assert f[3] == pytest.approx(6.26, abs=0.005)
+    # the paper's published Table 1 FEM value (independent); observed relative difference 8e-11
+    assert f[3] == pytest.approx(6.257547462, rel=1e-9)
 
 
 def test_matrices_symmetric_and_definite(fem):
@@ -33,7 +34,8 @@ def test_total_mass_and_mass_centre_from_the_mass_matrix(vehicle, fem):
     r = fem.parts.rigid_body_shapes()
     Mp = fem.parts.M
     total = r[:, 1] @ Mp @ r[:, 1]
-    assert total == pytest.approx(1.8150e5 + 2 * 2.2171e4, rel=1e-13)
+    # hand sum rho A L with rho = 2710 exactly (docs/design.md)
+    assert total == pytest.approx(2710.0 * (1.2177 * 55.0 + 2 * 0.5454 * 15.0), rel=1e-13)
     assert r[:, 0] @ Mp @ r[:, 0] == pytest.approx(total, rel=1e-13)
     # first moment of the transverse translation about z_cg vanishes at the mass centre
     assert abs(r[:, 2] @ Mp @ r[:, 1]) < 1e-9 * total
