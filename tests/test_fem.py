@@ -15,7 +15,7 @@ def test_paper_fem_size_and_rigid_modes(fem):
     assert fem.n_rigid == 3
     f = fem.frequencies(4)
     assert np.all(f[:3] == 0)
-    # the paper's published Table 1 FEM value (independent); observed relative difference 8e-11
+    # the paper's published Table 1 FEM value (independent); observed relative difference 2.6e-11
     assert f[3] == pytest.approx(6.257547462, rel=1e-9)
 
 

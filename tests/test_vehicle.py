@@ -242,3 +242,15 @@ def test_bad_segments_are_refused(tmp_path, segments, match):
     with pytest.raises(VehicleError, match=match) as info:
         Vehicle.from_toml(path)
     assert str(path) in str(info.value)
+
+
+def test_the_documented_example_file_loads(tmp_path):
+    import re
+    from pathlib import Path
+    doc = (Path(__file__).parents[1] / "docs" / "vehicle-file.md").read_text()
+    path = tmp_path / "doc.toml"
+    path.write_text(re.search(r"```toml\n(.*?)```", doc, re.S).group(1))
+    v = Vehicle.from_toml(path)
+    assert v.part("core").is_stepped and flexlv.fem_model(v).n_rigid == 3
+    # 2710 (1.2 * 20 + 0.6 * 10) + 3000 * 16 + 4000
+    assert v.mass_kg == pytest.approx(2710.0 * 30.0 + 48000.0 + 4000.0, rel=1e-14)
