@@ -74,7 +74,7 @@ def test_constant_pitch_phase_is_the_closed_form():
 
 def test_end_of_powered_flight_near_the_papers_numbers():
     tr = ascent()
-    # the paper: about 160 km downrange and 130 km high (with its unprinted g); DESIGN.md: ~140 km with g = 9.81
+    # the paper: about 160 km downrange and 130 km high (with its unprinted g); docs/design.md: ~140 km with g = 9.81
     assert 155e3 < tr.x[-1] < 165e3 and 135e3 < tr.y[-1] < 145e3
 
 

@@ -13,7 +13,8 @@ Examples
 """
 
 from .errors import FlexlvError, VehicleError
-from .vehicle import PAPER_VEHICLE_FILE, Engine, Joint, Part, PitchProgram, Station, Vehicle, paper_vehicle
+from .vehicle import (EXAMPLE_VEHICLES, PAPER_VEHICLE_FILE, DistributedMass, Engine, Joint, LumpedMass, Part,
+                      PitchProgram, Segment, Station, StudySettings, Vehicle, example_vehicle, paper_vehicle)
 from .fem import fem_model
 from .model import ModalBasis, StructuralModel
 from .cms import ReducedModel, build_model, reduce
@@ -21,15 +22,18 @@ from .plant import Rayleigh, modal_plant, plant
 from .trajectory import Ascent, ascent
 from .response import flight_response
 from .modal_response import modal_forced_response, modal_frequency_response
+from .studies import AttitudeStudy, attitude_study
 
 __version__ = "0.1.0"
 
 __all__ = [
     "FlexlvError", "VehicleError",
-    "Vehicle", "Part", "Joint", "Engine", "Station", "PitchProgram", "paper_vehicle", "PAPER_VEHICLE_FILE",
+    "Vehicle", "Part", "Segment", "DistributedMass", "LumpedMass", "Joint", "Engine", "Station", "PitchProgram",
+    "StudySettings", "paper_vehicle", "PAPER_VEHICLE_FILE", "example_vehicle", "EXAMPLE_VEHICLES",
     "fem_model", "StructuralModel", "ModalBasis",
     "reduce", "build_model", "ReducedModel",
     "plant", "modal_plant", "Rayleigh",
     "ascent", "Ascent", "flight_response",
     "modal_forced_response", "modal_frequency_response",
+    "attitude_study", "AttitudeStudy",
 ]
