@@ -141,7 +141,7 @@ def test_every_fixed_interface_mode_kept_gives_the_published_fem_column():
 
 
 def test_hinge_boundaries_at_the_papers_counts_equal_flexlv_fixed_interface():
-    omega, n, Kr, Mr, blocks, lam = craig_bampton(PAPER_KEEP, HINGE_COMPONENTS, return_matrices=True)
+    omega, n, Kr, Mr, blocks, _ = craig_bampton(PAPER_KEEP, HINGE_COMPONENTS, return_matrices=True)
     assert n == 80  # 56 + 10 + 10 fixed-interface modes + 4 shared interface translations
     # textbook structure: mass-normalised fixed-interface modes, K block-diagonal between modes and boundary
     nq = sum(PAPER_KEEP.values())
