@@ -2,26 +2,79 @@
 
 Every sub-command reads the vehicle (the paper's by default), runs the
 numerics of the package and prints a table (or CSV / JSON for scripts) or
-writes figures.  Errors in the user's input print one line and exit with
-status 2; ``--help`` documents every option.
+writes figures.  :func:`main` is the one entry point for errors: bad input,
+file-system errors and known numerical failures print one line
+``flexlv: error: ...`` and exit with status 2, an interrupt (SIGINT/SIGTERM)
+prints ``flexlv: interrupted`` and exits with 130/143, a missed design
+target (``margins``) exits with 1.  A traceback is printed only with
+``--debug``.  Output folders and files follow the rules of
+:mod:`flexlv.io.output` (never overwrite silently; ``--force`` for the
+deliberate case).  Progress goes to stderr (shown when stderr is a terminal,
+or with ``FLEXLV_PROGRESS=1``), never to stdout.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
-from .errors import FlexlvError
+from .errors import (FlexlvError, check_choice, check_finite, check_int_range, check_nonempty, check_positive,
+                     check_range, check_sample_count)
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "MAX_TIME_STEPS", "MAX_TRAJECTORY_SAMPLES", "MAX_FREQUENCIES"]
 
 FORMATS = ("table", "csv", "json")
+
+#: Largest time grids (samples) the flight response and the closed-loop flight accept (memory and minutes).
+MAX_TIME_STEPS = 1_000_000
+#: Largest sampling of the trajectory CSV and figures.
+MAX_TRAJECTORY_SAMPLES = 200_000
+#: Largest frequency grid of ``bode``.
+MAX_FREQUENCIES = 100_000
+#: A time step must sample the fastest relevant motion at least this many times per period.
+STEPS_PER_PERIOD = 10
+
+FOLDER_RULES = ("The folder is replaced only if it is new, empty, or an earlier flexlv output whose manifest "
+                "(.flexlv-manifest.json) still matches every file; it is built beside the target and swapped in "
+                "atomically. '.', the current folder, its parents, the home folder, the root and symbolic links "
+                "are always refused.")
+FORCE_FOLDER = ("write into a folder that is not flexlv's own (or a mount point): flexlv's files are written into "
+                "it, overwriting files of the same names; no other file is changed or deleted")
+FORCE_FILE = "overwrite an existing file that flexlv did not write (or that was changed since)"
+FILE_RULES = ("The name must end in .png. An existing file is replaced only if the manifest beside it "
+              "(.flexlv-manifest.json) records it unchanged, or with --force.")
+
+
+class _UsageError(Exception):
+    """An argparse error, reported by :func:`main` as one line."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise _UsageError(f"{self.prog.partition(' ')[2] or 'flexlv'}: {message} (see {self.prog} --help)")
+
+
+def _progress_on() -> bool:
+    flag = os.environ.get("FLEXLV_PROGRESS", "")
+    if flag in ("0", "1"):
+        return flag == "1"
+    return sys.stderr.isatty()
+
+
+def _status(msg: str) -> None:
+    """One status line on stderr (stdout stays clean for --format csv/json)."""
+    if _progress_on():
+        print(f"flexlv: {msg}", file=sys.stderr, flush=True)
 
 
 def _vehicle(args):
     from .vehicle import Vehicle, paper_vehicle
+    if args.vehicle is not None:
+        check_nonempty(args.vehicle, "--vehicle", "give a vehicle TOML file, or leave the option out for the "
+                                                  "paper's vehicle")
     vehicle = Vehicle.from_toml(args.vehicle) if args.vehicle else paper_vehicle()
     refine = getattr(args, "refine", 1)
     return vehicle.refined(refine) if refine != 1 else vehicle
@@ -31,6 +84,7 @@ def _parse_keep(text: str | None):
     """``56`` (every part) or ``core=56,booster1=10``."""
     if text is None:
         return None
+    check_nonempty(text, "--keep", "give a count (56) or part=count pairs (core=56,booster1=10)")
     text = text.strip()
     try:
         return int(text)
@@ -48,15 +102,31 @@ def _parse_keep(text: str | None):
     return out
 
 
-def _methods(text: str) -> list[str]:
+def _methods(text: str, option: str = "--methods") -> list[str]:
     from .cms.reduce import ALL_METHODS
-    if text == "all":
+    check_nonempty(text, option, f"give one of {', '.join(ALL_METHODS)}, a comma list or all")
+    if text.strip() == "all":
         return list(ALL_METHODS)
     ms = [m.strip() for m in text.split(",") if m.strip()]
+    if not ms:
+        raise FlexlvError(f"{option} {text!r} names no method; give one of {', '.join(ALL_METHODS)} or all")
     for m in ms:
         if m not in ALL_METHODS:
             raise FlexlvError(f"unknown method {m!r}; use one of {', '.join(ALL_METHODS)} or all")
+    if len(set(ms)) != len(ms):
+        raise FlexlvError(f"{option} {text!r} names a method twice")
     return ms
+
+
+def _check_keep(args, methods) -> None:
+    """``--keep`` is for the reductions: refused when every selected model is the FEM."""
+    if getattr(args, "keep", None) is not None and all(m == "fem" for m in methods):
+        raise FlexlvError("--keep sets the retained modes of the reductions; the FEM keeps every DoF: drop "
+                          "--keep or choose a reduction with --method")
+
+
+def _damping(value, option: str = "--damping") -> float:
+    return check_range(value, option, 0.0, 1.0, "(a modal damping ratio)", hi_open=True)
 
 
 def _add_vehicle(p):
@@ -66,28 +136,47 @@ def _add_vehicle(p):
 
 
 def _add_format(p):
-    p.add_argument("--format", default="table", choices=FORMATS, help="output format (default: table)")
+    p.add_argument("--format", default="table", choices=FORMATS,
+                   help="output format: a table, the command's main table as CSV, or JSON (default: table)")
+
+
+def _add_force(p, folder: bool):
+    p.add_argument("--force", action="store_true", help=FORCE_FOLDER if folder else FORCE_FILE)
 
 
 def _write_text(path: Path, text: str) -> None:
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text)
-    except OSError as exc:
-        raise FlexlvError(f"cannot write {path}: {exc.strerror or exc}; choose a writable --out") from None
+    """Write a file inside a staging folder (the folder's swap makes it safe)."""
+    path.write_text(text)
+
+
+def _save(fig, path: Path) -> None:
+    from . import plots
+    plots.save(fig, path)
 
 
 # ----------------------------------------------------------------- commands
+def _models(vehicle, methods, keep=None):
+    from .cms.reduce import build_model
+    out = {}
+    for m in methods:
+        out[m] = build_model(vehicle, m, keep=keep if m != "fem" else None)
+        _status(f"{m} model: {out[m].n_dofs} DoFs")
+    return out
+
+
+def _n_modes(value, option: str = "-n") -> int:
+    return check_int_range(value, option, 1, what="")
+
+
 def cmd_modes(args) -> int:
     from .comparison import compare_frequencies
     from .tables import csv_text, format_table
-    vehicle = _vehicle(args)
-    methods = _methods(args.method)
+    methods = _methods(args.method, "--method")
+    _check_keep(args, methods)
     keep = _parse_keep(args.keep)
-    if args.n < 1:
-        raise FlexlvError(f"-n must be a positive number of modes, got {args.n}")
-    from .cms.reduce import build_model
-    models = {m: build_model(vehicle, m, keep=keep if m != "fem" else None) for m in set(methods) | {"fem"}}
+    _n_modes(args.n)
+    vehicle = _vehicle(args)
+    models = _models(vehicle, list(dict.fromkeys(methods + ["fem"])), keep)
     cmp = compare_frequencies(vehicle, methods, args.n, models=models)
     if args.format == "json":
         items = [{"method": m, "frequencies_hz": [float(x) for x in cmp.natural_freq[m]],
@@ -112,10 +201,19 @@ def cmd_modes(args) -> int:
     return 0
 
 
-def cmd_convergence(args) -> int:
+def _convergence(vehicle, n):
     from .comparison import convergence_study
+    from .fem import fem_model
+    fem = fem_model(vehicle)
+    check_int_range(n, "-n", 1, fem.n_dofs - fem.n_rigid, "the FEM's elastic modes")
+    _status(f"convergence study: 3 methods x up to 6 sizes, {n} modes each")
+    return convergence_study(vehicle, n_modes=n)
+
+
+def cmd_convergence(args) -> int:
     from .tables import csv_text, format_table
-    study = convergence_study(_vehicle(args), n_modes=args.n)
+    _n_modes(args.n)
+    study = _convergence(_vehicle(args), args.n)
     if args.format == "json":
         print(json.dumps({"n_modes": study.n_modes, "rows": study.rows}, indent=2))
         return 0
@@ -132,26 +230,18 @@ def cmd_convergence(args) -> int:
 
 def cmd_plot(args) -> int:
     from . import plots
+    from .io.output import check_out_file, write_figure
+    out = check_out_file(args.out if args.out is not None else f"{args.figure}.png", "--out", args.force)
+    _n_modes(args.n)
     vehicle = _vehicle(args)
-    out = Path(args.out) if args.out else Path(f"{args.figure}.png")
     if args.figure == "frequency-ratio":
         from .comparison import compare_frequencies
         fig = plots.frequency_ratio_figure(compare_frequencies(vehicle, n_modes=args.n))
-    elif args.figure == "convergence":
-        from .comparison import convergence_study
-        fig = plots.convergence_figure(convergence_study(vehicle, n_modes=args.n))
-    try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        plots.save(fig, out)
-    except OSError as exc:
-        raise FlexlvError(f"cannot write {out}: {exc.strerror or exc}; choose a writable --out") from None
+    else:
+        fig = plots.convergence_figure(_convergence(vehicle, args.n))
+    write_figure(fig, out, "plot")
     print(f"wrote {out}")
     return 0
-
-
-def _models(vehicle, methods, keep=None):
-    from .cms.reduce import build_model
-    return {m: build_model(vehicle, m, keep=keep if m != "fem" else None) for m in methods}
 
 
 def _units(input: str, output: str) -> str:
@@ -161,27 +251,32 @@ def _units(input: str, output: str) -> str:
 
 
 def cmd_bode(args) -> int:
+    import numpy as np
     from . import plots
+    from .io.output import check_out_file, write_figure, write_text_file
     from .response import compare_frequency_responses, frequency_grid
     from .tables import csv_text, format_table
-    vehicle = _vehicle(args)
+    out = check_out_file(args.out, "--out", args.force)
+    csv_path = check_out_file(out.with_suffix(".csv"), "--out (its CSV)", args.force, suffix=".csv", what="the CSV")
     methods = _methods(args.methods)
-    if args.damping < 0:
-        raise FlexlvError(f"--damping must be >= 0 (a modal damping ratio), got {args.damping:g}")
-    omega = frequency_grid(args.fmin, args.fmax, args.n_freq)
-    models = _models(vehicle, methods, _parse_keep(args.keep))
+    _check_keep(args, methods)
+    keep = _parse_keep(args.keep)
+    damping = _damping(args.damping)
+    check_nonempty(args.input, "--input", "give a plant input such as delta")
+    check_nonempty(args.output, "--output", "give a plant output such as w_nose")
+    check_int_range(args.n_freq, "--n-freq", 2, MAX_FREQUENCIES, "the frequency-grid limit")
+    omega = frequency_grid(check_finite(args.fmin, "--fmin"), check_finite(args.fmax, "--fmax"), args.n_freq)
+    added = "fem" not in methods
+    if added:  # the errors are measured against the FEM: it is added as their reference
+        methods = ["fem"] + methods
+    vehicle = _vehicle(args)
+    models = _models(vehicle, methods, keep)
+    _status(f"FRF of {len(models)} models at {omega.size:,} frequencies"
+            f"{'' if args.no_hinf else ', H-infinity norms'}")
     responses, errors = compare_frequency_responses(models, args.input, args.output, omega,
-                                                    damping=args.damping, hinf=not args.no_hinf,
-                                                    solver=args.solver)
-    out = Path(args.out)
-    fig = plots.bode_figure(responses, args.input, args.output, errors, args.damping,
+                                                    damping=damping, hinf=not args.no_hinf, solver=args.solver)
+    fig = plots.bode_figure(responses, args.input, args.output, errors, damping,
                             _units(args.input, args.output), {m: mdl.n_dofs for m, mdl in models.items()})
-    try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        plots.save(fig, out)
-    except OSError as exc:
-        raise FlexlvError(f"cannot write {out}: {exc.strerror or exc}; choose a writable --out") from None
-    import numpy as np
     headers = ["frequency_hz"]
     cols = []
     for m, r in responses.items():
@@ -189,8 +284,8 @@ def cmd_bode(args) -> int:
         headers += [f"{m}_magnitude", f"{m}_phase_deg"]
         cols += [np.abs(H), np.degrees(np.unwrap(np.angle(H)))]
     rows = [[float(omega[k] / (2 * np.pi))] + [float(c[k]) for c in cols] for k in range(omega.size)]
-    csv_path = out.with_suffix(".csv")
-    _write_text(csv_path, csv_text(headers, rows))
+    write_figure(fig, out, "bode")
+    write_text_file(csv_path, csv_text(headers, rows), "bode")
     err_headers = ["method", "peak-normalised error", "median rel. magnitude error", "H-inf of difference",
                    "H-inf relative"]
     err_rows = [[e.method, e.peak_normalised_error, e.median_rel_mag_error,
@@ -198,29 +293,44 @@ def cmd_bode(args) -> int:
                  float("nan") if e.hinf_rel is None else e.hinf_rel] for e in errors]
     if args.format == "json":
         print(json.dumps({"input": args.input, "output": args.output, "png": str(out), "csv": str(csv_path),
-                          "errors": [e.__dict__ for e in errors]}, indent=2))
+                          "reference_added": added, "errors": [e.__dict__ for e in errors]}, indent=2))
+    elif args.format == "csv":
+        sys.stdout.write(csv_text(["method", "peak_normalised_error", "median_rel_mag_error", "hinf_diff",
+                                   "hinf_rel"], err_rows))
     else:
         print(f"FRF {args.input} -> {args.output}, {args.fmin:g}-{args.fmax:g} Hz, {omega.size} frequencies, "
-              f"modal damping {args.damping:g}, flexible plants; errors against the FEM:")
-        print("  peak-normalised error = max|H - H0| / max|H0| over the band; "
-              "H-inf = ||G - G0||_inf over all frequencies (slycot)")
-        print(format_table(err_headers, err_rows, digits=3))
+              f"modal damping {damping:g}, flexible plants; errors against the FEM"
+              f"{' (added as the reference: --methods had no fem)' if added else ''}:")
+        if err_rows:
+            print("  peak-normalised error = max|H - H0| / max|H0| over the band; "
+                  "H-inf = ||G - G0||_inf over all frequencies (slycot)")
+            print(format_table(err_headers, err_rows, digits=3))
+        else:
+            print("  only the FEM was asked for: no reduced model to compare, no error table")
         print(f"wrote {out} and {csv_path}")
     return 0
 
 
 def cmd_poles(args) -> int:
     import numpy as np
+    from .cms.reduce import ALL_METHODS
     from .plant import modal_plant
     from .tables import csv_text, format_table
+    check_choice(args.method, "--method", ALL_METHODS)
+    _check_keep(args, [args.method])
+    keep = _parse_keep(args.keep)
+    damping = _damping(args.damping)
+    inputs = outputs = None
+    if args.inputs is not None:
+        inputs = check_nonempty(args.inputs, "--inputs", "give a comma list of inputs, or leave it out").split(",")
+    if args.outputs is not None:
+        outputs = check_nonempty(args.outputs, "--outputs", "give a comma list of outputs, or leave it out").split(",")
+    if args.n is not None:
+        _n_modes(args.n)
     vehicle = _vehicle(args)
-    model = _models(vehicle, [args.method], _parse_keep(args.keep))[args.method]
-    if args.damping < 0:
-        raise FlexlvError(f"--damping must be >= 0 (a modal damping ratio), got {args.damping:g}")
-    mp = modal_plant(model, inputs=args.inputs.split(",") if args.inputs else None,
-                     outputs=args.outputs.split(",") if args.outputs else None,
-                     damping=args.damping, rigid_body=not args.flexible)
-    n = min(args.n, mp.n_modes) if args.n else mp.n_modes
+    model = _models(vehicle, [args.method], keep)[args.method]
+    mp = modal_plant(model, inputs=inputs, outputs=outputs, damping=damping, rigid_body=not args.flexible)
+    n = mp.n_modes if args.n is None else check_int_range(args.n, "-n", 1, mp.n_modes, "the plant's modes")
     wn, c = mp.freq_rad[:n], mp.damp[:n]
     disc = np.sqrt((wn**2 - (c / 2) ** 2).astype(complex))
     poles = -c / 2 + 1j * disc
@@ -251,40 +361,51 @@ def cmd_poles(args) -> int:
     return 0
 
 
-def _out_dir(path: str) -> Path:
-    out = Path(path)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".flexlv-write-test"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as exc:
-        raise FlexlvError(f"cannot write into {out}: {exc.strerror or exc}; choose a writable --out") from None
-    return out
+def _time_step(dt, t_end: float, limit: int, option: str = "--dt", coarsest: float | None = None,
+               why: str = "") -> int:
+    """Validate a time step on [0, t_end]; returns the number of samples."""
+    dt = check_positive(dt, option, "s")
+    if coarsest is not None and dt > coarsest:
+        raise FlexlvError(f"{option} {dt:g} s is too coarse: {why}; use {option} <= {coarsest:.3g} s")
+    n = int(round(t_end / dt)) + 1
+    check_sample_count(n, f"{option} {dt:g} s over {t_end:g} s", limit,
+                       f"use {option} >= {t_end / (limit - 1):.3g} s")
+    return n
+
+
+def _first_elastic_hz(model) -> float:
+    return float(model.frequencies(model.n_rigid + 1)[-1])
 
 
 def cmd_trajectory(args) -> int:
     import numpy as np
     from . import plots
+    from .io.output import output_folder
     from .summary import TRAJ_HEADERS, trajectory_rows
     from .tables import csv_text, format_table
     from .trajectory import ascent
     vehicle = _vehicle(args)
-    if not args.dt > 0:
-        raise FlexlvError(f"--dt must be a positive time step in s, got {args.dt:g}")
-    t_end = vehicle.pitch_program.times_s[-1]
-    traj = ascent(np.linspace(0.0, t_end, int(round(t_end / args.dt)) + 1), vehicle=vehicle)
-    out = _out_dir(args.out)
-    for name, fig in (("fig7_pitch.png", plots.pitch_figure(traj)), ("fig9_gamma_delta.png", plots.flight_angles_figure(traj)),
-                      ("fig11_distances.png", plots.distances_figure(traj))):
-        plots.save(fig, out / name)
-    headers = ["t_s", "x_m", "y_m", "vx_m_s", "vy_m_s", "theta_rad", "gamma_rad", "delta_rad"]
-    rows = np.column_stack([traj.t, traj.x, traj.y, traj.vx, traj.vy, traj.theta, traj.gamma, traj.delta])
-    _write_text(out / "trajectory.csv", csv_text(headers, rows.tolist()))
-    key = trajectory_rows(traj, sorted(set(list(vehicle.pitch_program.times_s) + [t_end])))
+    times = vehicle.pitch_program.times_s
+    t_end = float(times[-1])
+    shortest = float(np.min(np.diff(times))) if len(times) > 1 else t_end
+    n = _time_step(args.dt, t_end, MAX_TRAJECTORY_SAMPLES, coarsest=shortest,
+                   why=f"every segment of the pitch program must be sampled (the shortest is {shortest:g} s)")
+    with output_folder(args.out, "--out", args.force, "trajectory") as out:
+        if n > 20_000:
+            _status(f"ascent on {n:,} samples")
+        traj = ascent(np.linspace(0.0, t_end, n), vehicle=vehicle)
+        for name, fig in (("fig7_pitch.png", plots.pitch_figure(traj)),
+                          ("fig9_gamma_delta.png", plots.flight_angles_figure(traj)),
+                          ("fig11_distances.png", plots.distances_figure(traj))):
+            _save(fig, out / name)
+        headers = ["t_s", "x_m", "y_m", "vx_m_s", "vy_m_s", "theta_rad", "gamma_rad", "delta_rad"]
+        rows = np.column_stack([traj.t, traj.x, traj.y, traj.vx, traj.vy, traj.theta, traj.gamma, traj.delta])
+        _write_text(out / "trajectory.csv", csv_text(headers, rows.tolist()))
+    out = Path(args.out)
+    key = trajectory_rows(traj, sorted(set(list(times) + [t_end])))
     if args.format == "json":
-        print(json.dumps({"final": dict(zip(["t_s", "x_km", "y_km", "speed_m_s", "theta_deg", "gamma_deg", "delta_deg"],
-                                            key[-1])), "out": str(out)}, indent=2))
+        print(json.dumps({"final": dict(zip(["t_s", "x_km", "y_km", "speed_m_s", "theta_deg", "gamma_deg",
+                                             "delta_deg"], key[-1])), "out": str(out)}, indent=2))
     elif args.format == "csv":
         sys.stdout.write(csv_text(TRAJ_HEADERS, key))
     else:
@@ -299,68 +420,101 @@ def cmd_response(args) -> int:
     import time
     import numpy as np
     from . import plots
-    from .summary import response_summary
+    from .io.output import check_out_dir, output_folder
     from .response import flight_response
+    from .summary import response_summary
     from .tables import csv_text, format_table
     from .trajectory import ascent
-    vehicle = _vehicle(args)
+    check_out_dir(args.out, "--out", args.force)
     methods = _methods(args.methods)
-    if args.damping < 0:
-        raise FlexlvError(f"--damping must be >= 0 (a modal damping ratio), got {args.damping:g}")
-    out = _out_dir(args.out)
-    traj = ascent(vehicle=vehicle)
-    responses, timing = {}, {}
-    for m in methods:
-        t0 = time.perf_counter()
-        model = _models(vehicle, [m], _parse_keep(args.keep))[m]
-        responses[m] = flight_response(model, traj, dt_s=args.dt, damping=args.damping, solver=args.solver)
-        timing[m] = time.perf_counter() - t0
-        if args.format == "table":
-            print(f"  {m}: {model.n_dofs} DoFs, {responses[m].time.size} steps, {timing[m]:.2f} s ({args.solver})",
-                  file=sys.stderr, flush=True)
-    plots.save(plots.deflection_figure(responses), out / "fig10_deflection.png")
-    plots.save(plots.stations_figure(responses[methods[0]]), out / "stations.png")
-    every = max(1, int(round(args.csv_dt / args.dt)))
-    headers, cols = ["t_s"], [responses[methods[0]].time[::every]]
-    for m, r in responses.items():
-        for k, o in enumerate(r.output_labels):
-            headers.append(f"{m}:{o}_m")
-            cols.append(np.atleast_2d(r.outputs)[k][::every])
-    _write_text(out / "response.csv", csv_text(headers, np.column_stack(cols).tolist()))
+    _check_keep(args, methods)
+    keep = _parse_keep(args.keep)
+    damping = _damping(args.damping)
+    vehicle = _vehicle(args)
+    t_end = float(vehicle.pitch_program.times_s[-1])
+    check_positive(args.dt, "--dt", "s")
+    _time_step(args.dt, t_end, MAX_TIME_STEPS)
+    check_positive(args.csv_dt, "--csv-dt", "s")
+    t0 = time.perf_counter()
+    models = _models(vehicle, methods, keep)
+    f1 = _first_elastic_hz(models[methods[0]])
+    n = _time_step(args.dt, t_end, MAX_TIME_STEPS, coarsest=1 / (STEPS_PER_PERIOD * f1),
+                   why=f"the first elastic mode ({f1:.4g} Hz) needs {STEPS_PER_PERIOD} steps per period")
+    csv_dt = check_range(args.csv_dt, "--csv-dt", args.dt, t_end, "s (from --dt to the flight time)")
+    check_sample_count(int(t_end / csv_dt) + 1, f"--csv-dt {csv_dt:g} s", MAX_TRAJECTORY_SAMPLES,
+                       f"use --csv-dt >= {t_end / (MAX_TRAJECTORY_SAMPLES - 1):.3g} s")
+    _status(f"flight response: {len(methods)} models x {n:,} steps")
+    with output_folder(args.out, "--out", args.force, "response") as out:
+        traj = ascent(vehicle=vehicle)
+        responses, timing = {}, {}
+        for m in methods:
+            model = models[m]
+            responses[m] = flight_response(model, traj, dt_s=args.dt, damping=damping, solver=args.solver)
+            timing[m] = time.perf_counter() - t0
+            _status(f"{m}: {model.n_dofs} DoFs, {responses[m].time.size} steps, {timing[m]:.2f} s ({args.solver})")
+            t0 = time.perf_counter()
+        _save(plots.deflection_figure(responses), out / "fig10_deflection.png")
+        _save(plots.stations_figure(responses[methods[0]]), out / "stations.png")
+        every = max(1, int(round(csv_dt / args.dt)))
+        headers, cols = ["t_s"], [responses[methods[0]].time[::every]]
+        for m, r in responses.items():
+            for k, o in enumerate(r.output_labels):
+                headers.append(f"{m}:{o}_m")
+                cols.append(np.atleast_2d(r.outputs)[k][::every])
+        _write_text(out / "response.csv", csv_text(headers, np.column_stack(cols).tolist()))
+    out = Path(args.out)
     sh, srows = response_summary(responses)
     if args.format == "json":
-        print(json.dumps({"dt_s": args.dt, "damping": args.damping, "solver": args.solver,
+        print(json.dumps({"dt_s": args.dt, "damping": damping, "solver": args.solver,
                           "seconds": timing, "summary": [dict(zip(["method", "output", "peak_mm", "signed_peak_mm",
                                                                    "rel_error_vs_fem"], r)) for r in srows]},
                          indent=2, default=lambda x: None))
+    elif args.format == "csv":
+        sys.stdout.write(csv_text(["method", "output", "peak_mm", "signed_peak_mm", "rel_error_vs_fem"], srows))
     else:
-        print(f"Elastic response in flight: dt = {args.dt:g} s, modal damping {args.damping:g}, solver {args.solver}; "
+        print(f"Elastic response in flight: dt = {args.dt:g} s, modal damping {damping:g}, solver {args.solver}; "
               f"wbar_vehicle is Eq. (27) on the elastic field (zero by construction)")
         print(format_table(sh, srows, digits=4))
-        print(f"wrote {out}/fig10_deflection.png, stations.png, response.csv (every {args.csv_dt:g} s)")
+        print(f"wrote {out}/fig10_deflection.png, stations.png, response.csv (every {csv_dt:g} s)")
     return 0
 
 
 def cmd_reproduce(args) -> int:
     import time
+    from .io.output import check_out_dir
     from .report import reproduce
+    check_out_dir(args.out, "--out", args.force)
     vehicle = _vehicle(args)
     t0 = time.perf_counter()
     print(f"flexlv reproduce: {vehicle.name} -> {args.out}", flush=True)
-    path = reproduce(vehicle, args.out, progress=lambda s: print(f"  {s}", flush=True), hinf=not args.no_hinf)
+    path = reproduce(vehicle, args.out, progress=lambda s: print(f"  {s}", flush=True), hinf=not args.no_hinf,
+                     force=args.force)
     print(f"done in {time.perf_counter() - t0:.1f} s; report: {path}")
     return 0
 
 
 def _attitude_setup(args):
     from .attitude import Actuator, DesignTargets, design_autopilot, pitch_plant
+    from .cms.reduce import ALL_METHODS
+    check_choice(args.method, "--method", ALL_METHODS)
+    _check_keep(args, [args.method])
+    keep = _parse_keep(getattr(args, "keep", None))
+    sensor_z = check_finite(args.sensor_z, "--sensor-z")
+    bending_damping = _damping(args.bending_damping, "--bending-damping")
+    crossover = check_positive(args.crossover, "--crossover", "rad/s")
+    bw = check_positive(args.actuator_bandwidth, "--actuator-bandwidth", "rad/s")
+    check_positive(args.actuator_damping, "--actuator-damping")
+    check_positive(args.delay, "--delay", "s", allow_zero=True)
+    check_positive(args.bending_max_hz, "--bending-max-hz", "Hz")
     vehicle = _vehicle(args)
-    model = _models(vehicle, [args.method], _parse_keep(getattr(args, "keep", None)))[args.method]
-    if args.bending_damping < 0:
-        raise FlexlvError(f"--bending-damping must be >= 0, got {args.bending_damping:g}")
-    plant = pitch_plant(model, args.sensor_z, bending_damping=args.bending_damping)
-    actuator = Actuator(bandwidth_rad_s=args.actuator_bandwidth, damping=args.actuator_damping, delay_s=args.delay)
-    ap = design_autopilot(plant, crossover_rad_s=args.crossover, actuator=actuator)
+    model = _models(vehicle, [args.method], keep)[args.method]
+    plant = pitch_plant(model, sensor_z, bending_damping=bending_damping)
+    f_bend = [float(w / (2 * 3.141592653589793)) for w in plant.modal.freq_rad[plant.modal.n_rigid:] if w > 0]
+    if f_bend and args.bending_max_hz < min(f_bend):
+        raise FlexlvError(f"--bending-max-hz {args.bending_max_hz:g} Hz is below the first bending mode "
+                          f"({min(f_bend):.4g} Hz): no bending mode would be checked; raise it")
+    actuator = Actuator(bandwidth_rad_s=bw, damping=args.actuator_damping, delay_s=args.delay)
+    ap = design_autopilot(plant, crossover_rad_s=crossover, actuator=actuator)
     if args.no_filter:
         ap = ap.without_filter()
     return vehicle, model, plant, ap, DesignTargets(bending_max_hz=args.bending_max_hz)
@@ -378,25 +532,35 @@ def _margin_rows(rep):
 def cmd_margins(args) -> int:
     from . import plots
     from .attitude import loop_frequency_response, margin_grid, margins
-    from .tables import format_table
+    from .io.output import check_out_file, write_figure
+    from .tables import csv_text, format_table
+    plot = None if args.plot is None else check_out_file(args.plot, "--plot", args.force)
     _, model, plant, ap, targets = _attitude_setup(args)
     rep = margins(plant, ap, targets)
-    if args.plot:
+    if plot is not None:
         omega = margin_grid(plant)
         fig = plots.loop_figure(omega, loop_frequency_response(plant, ap, omega), rep,
                                 f"Attitude loop, {args.method} model, sensors at z = {args.sensor_z:g} m"
                                 f"{', no bending filter' if args.no_filter else ''}")
-        try:
-            plots.save(fig, Path(args.plot))
-        except OSError as exc:
-            raise FlexlvError(f"cannot write {args.plot}: {exc.strerror or exc}") from None
+        write_figure(fig, plot, "margins")
+    status = 0 if rep.targets_met or args.no_filter else 1
     if args.format == "json":
         out = rep.to_json()
         out["targets_met"] = rep.targets_met
         print(json.dumps(out, indent=2, default=lambda x: None))
-        return 0 if rep.targets_met or args.no_filter else 1
+        return status
     r = rep.rigid
     t = rep.targets
+    if args.format == "csv":  # the rigid margins first, then one row per bending mode
+        rows = [["rigid", "", "", "", r["gain_margin_db"], r["phase_margin_deg"], r["delay_margin_s"],
+                 r["gain_margin_db"] >= t.gain_margin_db and r["phase_margin_deg"] >= t.phase_margin_deg
+                 and r["delay_margin_s"] >= t.delay_margin_s]]
+        rows += [[m["label"], m["freq_hz"], m["stabilised_by"], m["loop_gain_db"], "",
+                  "" if m["phase_margin_deg"] is None else m["phase_margin_deg"], "", m["meets_target"]]
+                 for m in rep.modes]
+        sys.stdout.write(csv_text(["mode", "freq_hz", "stabilised_by", "loop_gain_db", "gain_margin_db",
+                                   "phase_margin_deg", "delay_margin_s", "meets_target"], rows))
+        return status
     print(f"Attitude loop of the {args.method} model ({plant.n_bending} bending modes seen), sensors at "
           f"z = {args.sensor_z:g} m, PD crossover {args.crossover:g} rad/s, "
           f"{'no bending filter' if args.no_filter else 'bending filter: ' + ', '.join(f'{f.kind} {f.freq_hz:.2f} Hz' for f in ap.filters)}")
@@ -411,7 +575,9 @@ def cmd_margins(args) -> int:
                        _margin_rows(rep), digits=4))
     print(f"\nclosed loop {'STABLE' if rep.closed_loop_stable else 'UNSTABLE'} (largest pole real part "
           f"{rep.max_pole_real:.3g} 1/s); targets {'met' if rep.targets_met else 'NOT met'}")
-    return 0 if rep.targets_met or args.no_filter else 1
+    if plot is not None:
+        print(f"wrote {plot}")
+    return status
 
 
 def cmd_attitude(args) -> int:
@@ -420,61 +586,76 @@ def cmd_attitude(args) -> int:
     from . import plots
     from .attitude import (closed_loop_flight, closed_loop_poles, loop_frequency_response, margin_grid, margins,
                            robustness_sweep)
+    from .io.output import check_out_dir, output_folder
     from .response import flight_response
     from .tables import csv_text, format_table
     from .trajectory import ascent
+    check_out_dir(args.out, "--out", args.force)
+    check_positive(args.dt, "--dt", "s")
     vehicle, model, plant, ap, targets = _attitude_setup(args)
-    out = _out_dir(args.out)
-    t0 = time.perf_counter()
-    rep = margins(plant, ap, targets)
-    rep0 = margins(plant, ap.without_filter(), targets)
-    omega = margin_grid(plant)
-    plots.save(plots.loop_figure(omega, loop_frequency_response(plant, ap, omega), rep,
-                                 f"Attitude loop with bending filter, {args.method}, z = {args.sensor_z:g} m"),
-               out / "loop_filtered.png")
-    plots.save(plots.loop_figure(omega, loop_frequency_response(plant, ap.without_filter(), omega), rep0,
-                                 f"Attitude loop WITHOUT bending filter, {args.method}, z = {args.sensor_z:g} m"),
-               out / "loop_unfiltered.png")
-    plots.save(plots.pole_map_figure({
-        f"without bending filter: {'stable' if rep0.closed_loop_stable else 'UNSTABLE'}": closed_loop_poles(plant, ap.without_filter()),
-        f"with bending filter: {'stable' if rep.closed_loop_stable else 'UNSTABLE'}": closed_loop_poles(plant, ap)},
-        f"Closed-loop poles, sensors at z = {args.sensor_z:g} m ({args.method})"), out / "poles.png")
-    print(f"  margins and pole maps ({time.perf_counter() - t0:.1f} s)", file=sys.stderr, flush=True)
-    t0 = time.perf_counter()
-    traj = ascent(vehicle=vehicle)
-    flight = closed_loop_flight(model, ap, plant, traj, dt_s=args.dt)
-    open_loop = flight_response(model, traj, solver="modal")
-    plots.save(plots.closed_loop_flight_figure(flight, traj, open_loop), out / "closed_loop_flight.png")
-    print(f"  closed-loop flight ({time.perf_counter() - t0:.1f} s)", file=sys.stderr, flush=True)
-    t0 = time.perf_counter()
-    rows = robustness_sweep(model, ap, args.sensor_z, targets=targets)
-    plots.save(plots.robustness_figure(rows), out / "robustness.png")
-    keys = list(rows[0])
-    _write_text(out / "robustness.csv", csv_text(keys, [[r[k] for k in keys] for r in rows]))
-    print(f"  robustness sweep, {len(rows)} cases ({time.perf_counter() - t0:.1f} s)", file=sys.stderr, flush=True)
+    t_end = float(vehicle.pitch_program.times_s[-1])
+    f1 = _first_elastic_hz(model)
+    f_fast = max(f1, args.actuator_bandwidth / (2 * np.pi))
+    n = _time_step(args.dt, t_end, MAX_TIME_STEPS, coarsest=1 / (STEPS_PER_PERIOD * f_fast),
+                   why=f"the first elastic mode ({f1:.4g} Hz) and the actuator "
+                       f"({args.actuator_bandwidth / (2 * np.pi):.4g} Hz) need {STEPS_PER_PERIOD} steps per period")
+    with output_folder(args.out, "--out", args.force, "attitude") as out:
+        t0 = time.perf_counter()
+        rep = margins(plant, ap, targets)
+        rep0 = margins(plant, ap.without_filter(), targets)
+        omega = margin_grid(plant)
+        _save(plots.loop_figure(omega, loop_frequency_response(plant, ap, omega), rep,
+                                f"Attitude loop with bending filter, {args.method}, z = {args.sensor_z:g} m"),
+              out / "loop_filtered.png")
+        _save(plots.loop_figure(omega, loop_frequency_response(plant, ap.without_filter(), omega), rep0,
+                                f"Attitude loop WITHOUT bending filter, {args.method}, z = {args.sensor_z:g} m"),
+              out / "loop_unfiltered.png")
+        _save(plots.pole_map_figure({
+            f"without bending filter: {'stable' if rep0.closed_loop_stable else 'UNSTABLE'}":
+                closed_loop_poles(plant, ap.without_filter()),
+            f"with bending filter: {'stable' if rep.closed_loop_stable else 'UNSTABLE'}": closed_loop_poles(plant, ap)},
+            f"Closed-loop poles, sensors at z = {args.sensor_z:g} m ({args.method})"), out / "poles.png")
+        _status(f"margins and pole maps ({time.perf_counter() - t0:.1f} s); closed-loop flight: 3 passes x "
+                f"{n:,} steps")
+        t0 = time.perf_counter()
+        traj = ascent(vehicle=vehicle)
+        flight = closed_loop_flight(model, ap, plant, traj, dt_s=args.dt)
+        open_loop = flight_response(model, traj, solver="modal")
+        _save(plots.closed_loop_flight_figure(flight, traj, open_loop), out / "closed_loop_flight.png")
+        _status(f"closed-loop flight ({time.perf_counter() - t0:.1f} s); robustness sweep: 27 cases")
+        t0 = time.perf_counter()
+        rows = robustness_sweep(model, ap, args.sensor_z, targets=targets)
+        _save(plots.robustness_figure(rows), out / "robustness.png")
+        keys = list(rows[0])
+        _write_text(out / "robustness.csv", csv_text(keys, [[r[k] for k in keys] for r in rows]))
+        _status(f"robustness sweep, {len(rows)} cases ({time.perf_counter() - t0:.1f} s)")
 
-    def worst(key):
-        return min(rows, key=lambda r: r[key])
+        def worst(key):
+            return min(rows, key=lambda r: r[key])
 
-    d = flight["deflections"]
-    lab = list(d.output_labels)
-    ol = list(open_loop.output_labels)
-    summary = {
-        "margins": rep.to_json(), "margins_without_filter": rep0.to_json(), "targets_met": rep.targets_met,
-        "flight": {"max_tracking_error_deg": float(np.degrees(np.abs(flight["tracking_error"]).max())),
-                   "max_gimbal_deg": float(np.degrees(np.abs(flight["delta"]).max())),
-                   "paper_max_delta_deg": float(np.degrees(np.abs(traj.delta).max())),
-                   "peak_w_cg_mm": float(np.abs(d.outputs[lab.index("w_cg")]).max() * 1e3),
-                   "peak_w_nose_mm": float(np.abs(d.outputs[lab.index("w_nose")]).max() * 1e3),
-                   "paper_program_peak_w_cg_mm": float(np.abs(open_loop.outputs[ol.index("w_cg")]).max() * 1e3)},
-        "robustness": {"cases": len(rows), "all_stable": all(r["closed_loop_stable"] for r in rows),
-                       "targets_met": sum(r["targets_met"] for r in rows),
-                       "worst_bending_gain_margin": worst("min_bending_gain_margin_db"),
-                       "worst_phase_margin": worst("phase_margin_deg"), "worst_gain_margin": worst("gain_margin_db")},
-    }
-    (out / "attitude.json").write_text(json.dumps(summary, indent=2, default=lambda x: None))
+        d = flight["deflections"]
+        lab = list(d.output_labels)
+        ol = list(open_loop.output_labels)
+        summary = {
+            "margins": rep.to_json(), "margins_without_filter": rep0.to_json(), "targets_met": rep.targets_met,
+            "flight": {"max_tracking_error_deg": float(np.degrees(np.abs(flight["tracking_error"]).max())),
+                       "max_gimbal_deg": float(np.degrees(np.abs(flight["delta"]).max())),
+                       "paper_max_delta_deg": float(np.degrees(np.abs(traj.delta).max())),
+                       "peak_w_cg_mm": float(np.abs(d.outputs[lab.index("w_cg")]).max() * 1e3),
+                       "peak_w_nose_mm": float(np.abs(d.outputs[lab.index("w_nose")]).max() * 1e3),
+                       "paper_program_peak_w_cg_mm": float(np.abs(open_loop.outputs[ol.index("w_cg")]).max() * 1e3)},
+            "robustness": {"cases": len(rows), "all_stable": all(r["closed_loop_stable"] for r in rows),
+                           "targets_met": sum(r["targets_met"] for r in rows),
+                           "worst_bending_gain_margin": worst("min_bending_gain_margin_db"),
+                           "worst_phase_margin": worst("phase_margin_deg"), "worst_gain_margin": worst("gain_margin_db")},
+        }
+        _write_text(out / "attitude.json", json.dumps(summary, indent=2, default=lambda x: None))
+    out = Path(args.out)
     if args.format == "json":
         print(json.dumps(summary, indent=2, default=lambda x: None))
+        return 0
+    if args.format == "csv":  # the main table: the robustness sweep
+        sys.stdout.write(csv_text(keys, [[r[k] for k in keys] for r in rows]))
         return 0
     f = summary["flight"]
     print(f"rigid margins: GM {rep.rigid['gain_margin_db']:.1f} dB, PM {rep.rigid['phase_margin_deg']:.1f} deg, "
@@ -502,20 +683,33 @@ def cmd_attitude(args) -> int:
 # ------------------------------------------------------------------ parser
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="flexlv",
         description="Dynamic modelling and control of a flexible strap-on launch vehicle "
                     "(FEM, component mode synthesis, python-control plants, ascent response).",
     )
     parser.add_argument("--version", action="version", version=f"flexlv {__version__}")
+    parser.add_argument("--debug", action="store_true", help="print the traceback of an error (for bug reports)")
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                        help="print the traceback of an error (for bug reports)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
+    _add = sub.add_parser
+
+    def add_parser(name, **kw):
+        kw.setdefault("epilog", "Exit status: 0 ok, 1 design targets missed (margins), 2 bad input or error, "
+                                "130/143 interrupted (SIGINT/SIGTERM).")
+        return _add(name, parents=[common], **kw)
+
+    sub.add_parser = add_parser
 
     p = sub.add_parser("reproduce", help="rebuild the paper's results into a report (the main job)",
                        description="Rebuild Table 1 and Figs. 3, 4, 7, 9, 10, 11 of the paper, with CSV tables, "
-                                   "into report.md and a self-contained report.html.")
+                                   "into report.md and a self-contained report.html. " + FOLDER_RULES)
     _add_vehicle(p)
     p.add_argument("--out", default="flexlv-report", help="report folder (default: ./flexlv-report)")
+    _add_force(p, folder=True)
     p.add_argument("--no-hinf", action="store_true", help="skip the H-infinity norms (slycot)")
     p.set_defaults(func=cmd_reproduce)
 
@@ -545,15 +739,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--methods", default="all", help="comma list of models or all (default: all)")
     p.add_argument("--input", default="delta", help="input signal (default: delta, the gimbal angle)")
     p.add_argument("--output", default="w_nose", help="output signal (default: w_nose)")
-    p.add_argument("--damping", type=float, default=0.02, help="modal damping ratio (default: 0.02)")
+    p.add_argument("--damping", type=float, default=0.02, help="modal damping ratio in [0, 1) (default: 0.02)")
     p.add_argument("--fmin", type=float, default=0.5, help="lowest frequency, Hz (default: 0.5)")
     p.add_argument("--fmax", type=float, default=200.0, help="highest frequency, Hz (default: 200)")
-    p.add_argument("--n-freq", type=int, default=2000, help="number of frequencies (default: 2000)")
+    p.add_argument("--n-freq", type=int, default=2000,
+                   help=f"number of frequencies (default: 2000, at most {MAX_FREQUENCIES:,})")
     p.add_argument("--keep", help="retained modes of the reductions (see flexlv modes --help)")
     p.add_argument("--no-hinf", action="store_true", help="skip the H-infinity norms (slycot)")
     p.add_argument("--solver", default="modal", choices=("modal", "python-control"),
                    help="modal superposition (default) or control.frequency_response (cross-check)")
-    p.add_argument("--out", default="bode.png", help="PNG path; the CSV is written beside it (default: bode.png)")
+    p.add_argument("--out", default="bode.png",
+                   help="PNG file; the CSV is written beside it with the suffix .csv (default: bode.png). " + FILE_RULES)
+    _add_force(p, folder=False)
     _add_format(p)
     p.set_defaults(func=cmd_bode)
 
@@ -571,8 +768,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("trajectory", help="point-mass ascent, gamma and delta (Figs. 7, 9, 11)")
     _add_vehicle(p)
-    p.add_argument("--dt", type=float, default=0.1, help="sampling of the CSV and figures, s (default: 0.1)")
-    p.add_argument("--out", default="flexlv-trajectory", help="output folder (default: ./flexlv-trajectory)")
+    p.add_argument("--dt", type=float, default=0.1,
+                   help=f"sampling of the CSV and figures, s (default: 0.1; at most the shortest pitch-program "
+                        f"segment, at most {MAX_TRAJECTORY_SAMPLES:,} samples)")
+    p.add_argument("--out", default="flexlv-trajectory",
+                   help="output folder (default: ./flexlv-trajectory). " + FOLDER_RULES)
+    _add_force(p, folder=True)
     _add_format(p)
     p.set_defaults(func=cmd_trajectory)
 
@@ -583,11 +784,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--methods", default="all", help="comma list of models or all (default: all)")
     p.add_argument("--solver", default="modal", choices=("modal", "forced_response"),
                    help="exact modal recurrence (default) or python-control's forced_response (cross-check)")
-    p.add_argument("--dt", type=float, default=1e-3, help="time step, s (default: 0.001)")
+    p.add_argument("--dt", type=float, default=1e-3,
+                   help=f"time step, s (default: 0.001; at most 1/{STEPS_PER_PERIOD} of the first elastic period, "
+                        f"at most {MAX_TIME_STEPS:,} steps)")
     p.add_argument("--damping", type=float, default=0.01, help="modal damping ratio (default: 0.01)")
     p.add_argument("--csv-dt", type=float, default=0.01, help="sampling of the CSV, s (default: 0.01)")
     p.add_argument("--keep", help="retained modes of the reductions")
-    p.add_argument("--out", default="flexlv-response", help="output folder (default: ./flexlv-response)")
+    p.add_argument("--out", default="flexlv-response", help="output folder (default: ./flexlv-response). "
+                   + FOLDER_RULES)
+    _add_force(p, folder=True)
     _add_format(p)
     p.set_defaults(func=cmd_response)
 
@@ -609,14 +814,19 @@ def build_parser() -> argparse.ArgumentParser:
                                    "it is gain- or phase-stabilised. Exit status 1 if a target is missed "
                                    "(with the filter).")
     add_attitude(p)
-    p.add_argument("--plot", metavar="FILE", help="also write the Bode/Nichols figure (PNG)")
+    p.add_argument("--plot", metavar="FILE", help="also write the Bode/Nichols figure (PNG). " + FILE_RULES)
+    _add_force(p, folder=False)
     _add_format(p)
     p.set_defaults(func=cmd_margins)
 
     p = sub.add_parser("attitude", help="closed-loop attitude-control study: margins, poles, flight, robustness")
     add_attitude(p)
-    p.add_argument("--dt", type=float, default=2e-3, help="closed-loop flight time step, s (default: 0.002)")
-    p.add_argument("--out", default="flexlv-attitude", help="output folder (default: ./flexlv-attitude)")
+    p.add_argument("--dt", type=float, default=2e-3,
+                   help=f"closed-loop flight time step, s (default: 0.002; at most 1/{STEPS_PER_PERIOD} of the "
+                        f"period of the first elastic mode and of the actuator, at most {MAX_TIME_STEPS:,} steps)")
+    p.add_argument("--out", default="flexlv-attitude", help="output folder (default: ./flexlv-attitude). "
+                   + FOLDER_RULES)
+    _add_force(p, folder=True)
     _add_format(p)
     p.set_defaults(func=cmd_attitude)
 
@@ -624,24 +834,69 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("figure", choices=("frequency-ratio", "convergence"), help="which figure")
     _add_vehicle(p)
     p.add_argument("-n", type=int, default=30, help="modes compared (default: 30)")
-    p.add_argument("--out", metavar="FILE", help="PNG path (default: ./<figure>.png)")
+    p.add_argument("--out", metavar="FILE", help="PNG file (default: ./<figure>.png). " + FILE_RULES)
+    _add_force(p, folder=False)
     p.set_defaults(func=cmd_plot)
     return parser
 
 
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+def _numerical_errors() -> tuple:
+    import numpy as np
+    from scipy.sparse.linalg import ArpackError, ArpackNoConvergence
+    return (np.linalg.LinAlgError, ArpackError, ArpackNoConvergence, ArithmeticError, ValueError)
+
+
+def _error_message(exc: BaseException) -> str:
+    """The one line for an exception that escaped a command."""
+    if isinstance(exc, FlexlvError):
+        return _one_line(exc)
+    if isinstance(exc, OSError):
+        where = f"{exc.filename}: " if exc.filename else ""
+        return f"{where}{exc.strerror or _one_line(exc)}"
+    if isinstance(exc, MemoryError):
+        return ("out of memory; use a coarser mesh (--refine, n_elements), a larger --dt or fewer frequencies "
+                "(--n-freq)")
+    if isinstance(exc, _numerical_errors()):
+        return (f"numerical failure ({type(exc).__name__}: {_one_line(exc)}); the model or grid is probably "
+                f"ill-conditioned: check the vehicle's values and the options (--debug shows where)")
+    return f"internal error ({type(exc).__name__}: {_one_line(exc)}); please report it with the --debug output"
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
+    """Run the command line; returns the exit status (0 ok, 1 targets missed, 2 error, 130/143 interrupted)."""
+    from .io.interrupt import Interrupted, handle_signals
     parser = build_parser()
-    args = parser.parse_args(argv)
-    import matplotlib
-    matplotlib.use("Agg")  # the command line only writes files
     try:
-        return int(args.func(args) or 0)
-    except FlexlvError as exc:
-        print(f"flexlv: error: {exc}", file=sys.stderr)
+        args = parser.parse_args(argv)
+    except _UsageError as exc:
+        print(f"flexlv: error: {_one_line(exc)}", file=sys.stderr)
         return 2
-    except BrokenPipeError:  # e.g. `flexlv modes | head`
-        return 0
+    except SystemExit as exc:  # --help, --version
+        return int(exc.code or 0) if not isinstance(exc.code, str) else 2
+    debug = getattr(args, "debug", False)
+    with handle_signals():
+        try:
+            import matplotlib
+            matplotlib.use("Agg")  # the command line only writes files
+            return int(args.func(args) or 0)
+        except KeyboardInterrupt as exc:
+            if debug:
+                import traceback
+                traceback.print_exc()
+            print("flexlv: interrupted", file=sys.stderr)
+            return exc.exit_status if isinstance(exc, Interrupted) else 130
+        except BrokenPipeError:  # e.g. `flexlv modes | head`
+            return 0
+        except Exception as exc:  # noqa: BLE001 - the one entry point for errors
+            if debug:
+                import traceback
+                traceback.print_exc()
+            print(f"flexlv: error: {_error_message(exc)}", file=sys.stderr)
+            return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -3,8 +3,9 @@
 The report is assembled as a list of blocks (headings, text, tables, figures)
 rendered twice: Markdown (``report.md``) and a self-contained HTML page with
 the figures inlined (``report.html``).  It is written into a temporary folder
-beside the target and moved into place only when complete, so a failure
-halfway never leaves a report that looks finished.
+beside the target and swapped into place only when complete
+(:func:`flexlv.io.output.output_folder`), so a failure or an interrupt halfway
+never leaves a report that looks finished, and never touches the user's files.
 """
 
 from __future__ import annotations
@@ -12,9 +13,7 @@ from __future__ import annotations
 import base64
 import html
 import platform
-import shutil
 import sys
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -109,53 +108,50 @@ def _write_csv(folder: Path, name: str, headers, rows) -> None:
     (folder / name).write_text(csv_text(headers, rows))
 
 
-def _check_target(out: Path) -> None:
-    if out.exists() and not out.is_dir():
-        raise FlexlvError(f"--out {out} exists and is not a folder; choose another --out")
-    if out.exists() and any(out.iterdir()) and not (out / REPORT_MARKER).exists():
-        raise FlexlvError(f"--out {out} is a non-empty folder that holds no flexlv report; "
-                          f"refusing to replace it: choose an empty or new folder")
-    parent = out.resolve().parent
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-        probe = tempfile.NamedTemporaryFile(dir=parent, prefix=".flexlv-probe-", delete=True)
-        probe.close()
-    except OSError as exc:
-        raise FlexlvError(f"cannot write into {parent}: {exc.strerror or exc}; choose a writable --out") from None
+def _check_target(out: Path, force: bool = False) -> Path:
+    """Refuse a report folder flexlv may not replace (rules: :mod:`flexlv.io.output`)."""
+    from .io.output import check_out_dir
+    return check_out_dir(out, "--out", force)
 
 
 def reproduce(vehicle, out: str | Path = "flexlv-report", progress: Callable[[str], None] | None = None,
-              hinf: bool = True) -> Path:
+              hinf: bool = True, force: bool = False) -> Path:
     """Rebuild the paper's results (Table 1, Figs. 3, 4, 7, 9, 10, 11) into ``out``.
+
+    The report is built in a hidden ``.NAME.partial-*`` folder beside ``out``
+    and swapped in only when complete, with a manifest (``.flexlv-manifest.json``)
+    of every file.  ``out`` is replaced only if it is new, empty, or an
+    earlier flexlv output whose manifest still matches exactly.
 
     Parameters
     ----------
     vehicle : Vehicle
     out : path
-        Report folder; replaced if it holds an earlier report.
+        Report folder.
     progress : callable, optional
         Called with one line per finished stage.
     hinf : bool
         Include the H-infinity norms of the FRF errors (slycot).
+    force : bool
+        Write the report's files into a folder that is not flexlv's own,
+        overwriting files of the same names and leaving every other file
+        alone (never the current, a parent, the home or the root folder).
 
     Returns
     -------
     Path
         The report's ``report.html``.
+
+    Raises
+    ------
+    FlexlvError
+        If ``out`` may not be replaced; the message names the file found.
     """
-    out = Path(out)
-    _check_target(out)
+    from .io.output import output_folder
     say = progress or (lambda s: None)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.resolve().parent))
-    try:
+    with output_folder(out, "--out", force=force, command="reproduce") as tmp:
         _build(vehicle, tmp, say, hinf)
-        if out.exists():
-            shutil.rmtree(out)
-        tmp.rename(out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return out / "report.html"
+    return Path(out) / "report.html"
 
 
 def _build(vehicle, folder: Path, say, hinf: bool) -> None:
