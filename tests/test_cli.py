@@ -47,7 +47,8 @@ def test_modes_keep_option(capsys):
 @pytest.mark.parametrize("argv,msg", [
     (("modes", "-n", "300"), "only 256 DoFs"),
     (("modes", "--method", "guyan"), "unknown method 'guyan'"),
-    (("modes", "--keep", "core=x"), "must be an integer"),
+    (("modes", "--method", "double-compatible", "--keep", "core=x"), "must be an integer"),
+    (("modes", "--keep", "30"), "--keep sets the retained modes of the reductions"),  # fem has no --keep
     (("modes", "--vehicle", "/nonexistent.toml"), "cannot read vehicle file /nonexistent.toml"),
     (("modes", "--method", "double-compatible", "--keep", "core=170"), "has only 168 DoFs"),
 ])
@@ -56,11 +57,11 @@ def test_bad_input_exits_2_with_one_line(capsys, argv, msg):
     assert code == 2 and msg in err and err.startswith("flexlv: error:") and "Traceback" not in err
 
 
-def test_unknown_format_is_an_argparse_error(capsys):
-    with pytest.raises(SystemExit) as info:
-        main(["modes", "--format", "xml"])
-    assert info.value.code == 2
-    assert "invalid choice: 'xml'" in capsys.readouterr().err
+def test_unknown_format_is_a_one_line_usage_error(capsys):
+    # changed: argparse's usage error is now one line and a return value, not SystemExit + usage text
+    assert main(["modes", "--format", "xml"]) == 2
+    err = capsys.readouterr().err
+    assert "invalid choice: 'xml'" in err and err.startswith("flexlv: error:") and err.count("\n") == 1
 
 
 def test_console_script_help_and_version():
@@ -95,10 +96,11 @@ def test_bode_json(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv,msg", [
     (("bode", "--fmin", "10", "--fmax", "5"), "fmin (10 Hz) must be below fmax (5 Hz)"),
-    (("bode", "--damping", "-0.1"), "--damping must be >= 0"),
+    (("bode", "--damping", "-0.1"), "--damping must be in [0, 1)"),
     (("bode", "--input", "F9_lat"), "unknown input 'F9_lat'; valid inputs:"),
     (("bode", "--output", "w_z80"), "z = 80 m is outside"),
-    (("poles", "--damping", "-1"), "--damping must be >= 0"),
+    (("poles", "--damping", "-1"), "--damping must be in [0, 1)"),
+    (("poles", "--damping", "1"), "--damping must be in [0, 1)"),  # overdamped: the pole formula would be wrong
     (("poles", "--outputs", "q_nose"), "unknown output 'q_nose'"),
 ])
 def test_bode_and_poles_bad_input(capsys, tmp_path, argv, msg):
@@ -138,8 +140,8 @@ def test_margins_table_and_plot(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv,msg", [
     (("margins", "--sensor-z", "70"), "outside the vehicle's main part"),
-    (("margins", "--actuator-bandwidth", "0"), "actuator bandwidth must be positive"),
-    (("margins", "--bending-damping", "-0.1"), "--bending-damping must be >= 0"),
+    (("margins", "--actuator-bandwidth", "0"), "--actuator-bandwidth must be > 0 rad/s"),
+    (("margins", "--bending-damping", "-0.1"), "--bending-damping must be in [0, 1)"),
 ])
 def test_margins_bad_input(capsys, argv, msg):
     code, _, err = run(capsys, *argv)
@@ -168,9 +170,9 @@ def test_trajectory_and_response_commands(tmp_path, capsys):
     assert code == 0 and {s["method"] for s in data["summary"]} == {"fem", "double-compatible"}
     assert (tmp_path / "r" / "fig10_deflection.png").exists()
     code, _, err = run(capsys, "response", "--dt", "-1", "--out", str(tmp_path / "r2"))
-    assert code == 2 and "time step must be positive" in err
+    assert code == 2 and "--dt must be > 0 s" in err
     code, _, err = run(capsys, "trajectory", "--dt", "0", "--out", str(tmp_path / "t2"))
-    assert code == 2 and "--dt must be a positive" in err
+    assert code == 2 and "--dt must be > 0 s" in err
 
 
 def test_convergence_command_and_figure(tmp_path, capsys):

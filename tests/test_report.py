@@ -47,12 +47,14 @@ def test_table1_csv_is_the_models_frequencies(report_dir, fem):
     assert float(rows[4].split(",")[1]) == pytest.approx(fem.frequencies(4)[3], rel=1e-12)
 
 
-def test_rerun_replaces_cleanly_and_failure_leaves_the_old_report(report_dir, tmp_path, monkeypatch):
-    out = tmp_path / "rep"
-    out.mkdir()
-    (out / "report.md").write_text("old")
-    (out / "stale.png").write_text("x")
+def test_rerun_replaces_cleanly_and_failure_leaves_the_old_report(tmp_path, monkeypatch):
     import flexlv.report as rmod
+    out = tmp_path / "rep"
+    # changed: an earlier report is recognised by its manifest, not by a report.md
+    monkeypatch.setattr(rmod, "_build", lambda v, folder, say, hinf: (folder.joinpath("report.md").write_text("old"),
+                                                                      folder.joinpath("stale.png").write_text("x")))
+    reproduce(flexlv.paper_vehicle(), out)
+    assert (out / ".flexlv-manifest.json").is_file()
 
     def boom(*a, **k):
         raise RuntimeError("halfway")
@@ -61,19 +63,20 @@ def test_rerun_replaces_cleanly_and_failure_leaves_the_old_report(report_dir, tm
     with pytest.raises(RuntimeError, match="halfway"):
         reproduce(flexlv.paper_vehicle(), out)
     assert (out / "report.md").read_text() == "old"  # untouched
-    assert not [p for p in tmp_path.iterdir() if ".partial-" in p.name]  # no half-written folder left
+    assert not [p for p in tmp_path.iterdir() if ".partial-" in p.name or ".old-" in p.name]  # nothing left behind
     monkeypatch.setattr(rmod, "_build", lambda v, folder, say, hinf: folder.joinpath("report.md").write_text("new"))
     reproduce(flexlv.paper_vehicle(), out)
     assert (out / "report.md").read_text() == "new" and not (out / "stale.png").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rep"]
 
 
 def test_foreign_folder_and_unwritable_target_are_refused(tmp_path):
     foreign = tmp_path / "docs"
     foreign.mkdir()
     (foreign / "thesis.tex").write_text("x")
-    with pytest.raises(FlexlvError, match="holds no flexlv report; refusing to replace it"):
+    with pytest.raises(FlexlvError, match="holds thesis.tex, which flexlv did not write"):
         reproduce(flexlv.paper_vehicle(), foreign)
-    if os.geteuid() != 0:  # root can write anywhere
+    if os.geteuid() != 0:  # root can write anywhere; test_output_safety has a case that fails for root too
         ro = tmp_path / "ro"
         ro.mkdir()
         ro.chmod(0o500)
