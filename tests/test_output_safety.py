@@ -206,7 +206,7 @@ def test_special_folders_are_always_refused_even_with_force(tiny, tmp_path, caps
     target = {".": ".", "": "", "cwd": str(work), "parent": str(tmp_path), "home": str(tmp_path / "home"),
               "root": "/"}[where]
     why = {".": "current folder", "": "is empty", "cwd": "the current folder", "parent": "a parent of the current",
-           "home": "your home folder", "root": "a parent of the current folder"}[where]
+           "home": "your home folder", "root": "the filesystem root"}[where]
     before = snapshot(tmp_path)
     for argv in folder_commands(tiny).values():
         for force in ([], ["--force"]):
