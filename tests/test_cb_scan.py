@@ -10,20 +10,9 @@ from flexlv.comparison import CB_VARIANTS, craig_bampton_scan
 from flexlv.published import paper_table1
 
 
-def vehicle_2710(tmp_path_factory):  # until the density-2710 paper file lands
-    v = flexlv.paper_vehicle()
-    if all(p.density_kg_m3 == 2710.0 for p in v.parts):
-        return v
-    import re
-    text = re.sub(r"(?m)^mass_kg = .*$", "density_kg_m3 = 2710.0", flexlv.PAPER_VEHICLE_FILE.read_text())
-    path = tmp_path_factory.mktemp("v") / "paper_2710.toml"
-    path.write_text(text)
-    return flexlv.Vehicle.from_toml(path)
-
-
 @pytest.fixture(scope="module")
-def vehicle(tmp_path_factory):
-    return vehicle_2710(tmp_path_factory)
+def vehicle():
+    return flexlv.paper_vehicle()
 
 
 @pytest.fixture(scope="module")

@@ -32,7 +32,7 @@ def test_modes_all_methods_json_list(capsys):
 
 def test_modes_table_and_csv(capsys):
     code, out, _ = run(capsys, "modes", "--method", "fem,double-compatible", "-n", "6")
-    assert code == 0 and "double-compatible ratio" in out and "6.2575111" in out
+    assert code == 0 and "double-compatible ratio" in out and "6.2575475" in out  # the published 6.257547462 Hz at the printed digits
     code, out, _ = run(capsys, "modes", "-n", "4", "--format", "csv")
     lines = out.strip().splitlines()
     assert lines[0] == "mode,fem (Hz)" and len(lines) == 5
@@ -122,9 +122,12 @@ def test_margins_json_shape_and_exit_codes(capsys):
     code, out, _ = run(capsys, "margins", "--format", "json")
     data = json.loads(out)
     assert code == 0 and data["closed_loop_stable"] is True
-    assert set(data["rigid"]) == {"gain_margin_db", "phase_margin_deg", "delay_margin_s"}
+    for loop in ("rigid_only", "full_loop"):
+        assert set(data[loop]) == {"gain_margin_db", "phase_margin_deg", "delay_margin_s", "crossover_rad_s"}
     assert {m["stabilised_by"] for m in data["modes"]} <= {"gain", "phase"}
-    assert set(data["modes"][0]) == {"freq_hz", "stabilised_by", "loop_gain_db", "phase_margin_deg"}
+    assert set(data["modes"][0]) == {"freq_hz", "label", "stabilised_by", "loop_gain_db", "phase_margin_deg",
+                                     "meets_target"}
+    assert data["targets_met"] is True
     code, out, _ = run(capsys, "margins", "--no-filter", "--format", "json")
     assert json.loads(out)["closed_loop_stable"] is False
     # a design that misses its targets exits 1
@@ -148,7 +151,7 @@ def test_margins_bad_input(capsys, argv, msg):
     assert code == 2 and msg in err
 
 
-def test_attitude_study_writes_everything(tmp_path, capsys):
+def test_attitude_study_writes_everything(tmp_path, capsys, reduced):
     code, out, _ = run(capsys, "attitude", "--out", str(tmp_path), "--dt", "0.005", "--format", "json")
     data = json.loads(out)
     assert code == 0 and data["targets_met"] and data["robustness"]["cases"] == 27
@@ -156,6 +159,11 @@ def test_attitude_study_writes_everything(tmp_path, capsys):
     for f in ("loop_filtered.png", "loop_unfiltered.png", "poles.png", "closed_loop_flight.png", "robustness.png",
               "robustness.csv", "attitude.json"):
         assert (tmp_path / f).exists(), f
+    # the command prints the library study's own JSON: the CLI only parses, calls and formats
+    import flexlv
+    study = flexlv.attitude_study(reduced["double-compatible"], dt_s=0.005)
+    assert json.loads(json.dumps(study.to_json(), default=lambda x: None)) == data
+    assert json.loads((tmp_path / "attitude.json").read_text()) == data
 
 
 def test_trajectory_and_response_commands(tmp_path, capsys):

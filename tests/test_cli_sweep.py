@@ -58,7 +58,7 @@ def test_option_value(cmd, opt, value, tiny, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)  # relative outputs ("0", "nan", ...) land in tmp
     if cmd == "attitude":  # one robustness case instead of 27 (the full box is test_cli's attitude test)
         import functools
-        import flexlv.attitude as amod
+        import flexlv.studies.attitude as amod
         monkeypatch.setattr(amod, "robustness_sweep", functools.partial(
             amod.robustness_sweep, freq_scales=(1.0,), dampings=(0.005,), effectiveness=(1.0,)))
     args = base_args(cmd, tiny)

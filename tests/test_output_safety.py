@@ -24,7 +24,7 @@ n_elements = 3
 E_Pa = 72.0e9
 A_m2 = 0.5454
 I_m4 = 0.3215
-mass_kg = 8.0e3
+density_kg_m3 = 2700.0
 retained_modes = 6
 
 [[parts]]
@@ -34,7 +34,7 @@ n_elements = 12
 E_Pa = 72.0e9
 A_m2 = 1.2177
 I_m4 = 1.5902
-mass_kg = 6.6e4
+density_kg_m3 = 2700.0
 retained_modes = 26
 
 [[parts]]
@@ -44,7 +44,7 @@ n_elements = 3
 E_Pa = 72.0e9
 A_m2 = 0.5454
 I_m4 = 0.3215
-mass_kg = 8.0e3
+density_kg_m3 = 2700.0
 retained_modes = 6
 
 [[joints]]

@@ -1,7 +1,6 @@
 """flexlv's Table 1 against the paper's published Table 1 (the acceptance data)."""
 
 import json
-import re
 
 import numpy as np
 import pytest
@@ -9,20 +8,6 @@ import pytest
 import flexlv
 from flexlv.cli import main
 from flexlv.published import paper_table1
-
-
-def density_2710_args(tmp_path):  # until the density-2710 paper file lands
-    """CLI arguments selecting the paper's vehicle with rho = 2710 kg/m^3 exactly.
-
-    Returns [] once the shipped paper vehicle is that vehicle; else a temporary copy of the shipped
-    file with every ``mass_kg`` line replaced by ``density_kg_m3 = 2710.0``.
-    """
-    if all(p.density_kg_m3 == 2710.0 for p in flexlv.paper_vehicle().parts):
-        return []
-    text = re.sub(r"(?m)^mass_kg = .*$", "density_kg_m3 = 2710.0", flexlv.PAPER_VEHICLE_FILE.read_text())
-    path = tmp_path / "paper_2710.toml"
-    path.write_text(text)
-    return ["--vehicle", str(path)]
 
 
 def test_table1_is_shipped_as_printed():
@@ -35,8 +20,8 @@ def test_table1_is_shipped_as_printed():
 
 
 @pytest.mark.parametrize("method", ["fem", "free-interface", "double-compatible"])
-def test_modes_command_agrees_with_published_table1(tmp_path, capsys, method):
-    assert main(["modes", "--method", method, "-n", "30", "--format", "json"] + density_2710_args(tmp_path)) == 0
+def test_modes_command_agrees_with_published_table1(capsys, method):
+    assert main(["modes", "--method", method, "-n", "30", "--format", "json"]) == 0
     got = np.array(json.loads(capsys.readouterr().out)["frequencies_hz"])
     pub = paper_table1().natural_freq[method]
     assert got.shape == (30,)
@@ -46,11 +31,10 @@ def test_modes_command_agrees_with_published_table1(tmp_path, capsys, method):
     assert np.abs(got[3:] / pub[3:] - 1).max() <= 1e-9
 
 
-def test_our_fixed_interface_is_more_accurate_than_the_published_one(tmp_path, capsys):
+def test_our_fixed_interface_is_more_accurate_than_the_published_one(capsys):
     """The documented disagreement: at the paper's counts (56/10/10 fixed-interface modes + 4 interface
     DoFs) flexlv's Craig-Bampton model is far closer to the FEM than the published column is."""
-    args = density_2710_args(tmp_path)
-    assert main(["modes", "--method", "all", "-n", "30", "--format", "json"] + args) == 0
+    assert main(["modes", "--method", "all", "-n", "30", "--format", "json"]) == 0
     got = {d["method"]: np.array(d["frequencies_hz"]) for d in json.loads(capsys.readouterr().out)}
     pub = paper_table1().natural_freq
     ours = np.abs(got["fixed-interface"][3:] / got["fem"][3:] - 1)

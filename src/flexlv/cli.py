@@ -494,81 +494,96 @@ def cmd_reproduce(args) -> int:
 
 
 def _attitude_setup(args):
-    from .attitude import Actuator, DesignTargets, design_autopilot, pitch_plant
+    """Validated inputs of the attitude commands: vehicle, model, sensor station, design choices, targets."""
+    from .attitude import Actuator, DesignTargets
     from .cms.reduce import ALL_METHODS
+    from .studies.attitude import default_sensor_z
     check_choice(args.method, "--method", ALL_METHODS)
     _check_keep(args, [args.method])
     keep = _parse_keep(getattr(args, "keep", None))
-    sensor_z = check_finite(args.sensor_z, "--sensor-z")
+    if args.sensor_z is not None:
+        check_finite(args.sensor_z, "--sensor-z")
     bending_damping = _damping(args.bending_damping, "--bending-damping")
-    crossover = check_positive(args.crossover, "--crossover", "rad/s")
+    check_positive(args.crossover, "--crossover", "rad/s")
     bw = check_positive(args.actuator_bandwidth, "--actuator-bandwidth", "rad/s")
     check_positive(args.actuator_damping, "--actuator-damping")
     check_positive(args.delay, "--delay", "s", allow_zero=True)
     check_positive(args.bending_max_hz, "--bending-max-hz", "Hz")
     vehicle = _vehicle(args)
+    if not vehicle.engines:
+        raise FlexlvError(f"vehicle {vehicle.name!r} has no engines: the attitude loop needs a gimballed thrust; "
+                          f"add [[engines]] to the vehicle file")
     model = _models(vehicle, [args.method], keep)[args.method]
-    plant = pitch_plant(model, sensor_z, bending_damping=bending_damping)
-    f_bend = [float(w / (2 * 3.141592653589793)) for w in plant.modal.freq_rad[plant.modal.n_rigid:] if w > 0]
-    if f_bend and args.bending_max_hz < min(f_bend):
-        raise FlexlvError(f"--bending-max-hz {args.bending_max_hz:g} Hz is below the first bending mode "
-                          f"({min(f_bend):.4g} Hz): no bending mode would be checked; raise it")
+    sensor_z = default_sensor_z(vehicle) if args.sensor_z is None else float(args.sensor_z)
     actuator = Actuator(bandwidth_rad_s=bw, damping=args.actuator_damping, delay_s=args.delay)
-    ap = design_autopilot(plant, crossover_rad_s=crossover, actuator=actuator)
-    if args.no_filter:
-        ap = ap.without_filter()
-    return vehicle, model, plant, ap, DesignTargets(bending_max_hz=args.bending_max_hz)
+    return vehicle, model, sensor_z, bending_damping, actuator, DesignTargets(bending_max_hz=args.bending_max_hz)
+
+
+def _check_bending_band(plant, bending_max_hz: float) -> None:
+    import numpy as np
+    f_bend = [float(w / (2 * np.pi)) for w in plant.modal.freq_rad[plant.modal.n_rigid:] if w > 0]
+    if f_bend and bending_max_hz < min(f_bend):
+        raise FlexlvError(f"--bending-max-hz {bending_max_hz:g} Hz is below the first bending mode "
+                          f"({min(f_bend):.4g} Hz): no bending mode would be checked; raise it")
 
 
 def _margin_rows(rep):
-    rows = []
-    for m in rep.modes:
-        rows.append([round(m["freq_hz"], 4), m["label"], m["stabilised_by"], m["loop_gain_db"],
-                     float("nan") if m["phase_margin_deg"] is None else m["phase_margin_deg"],
-                     "yes" if m["meets_target"] else "NO"])
-    return rows
+    return [[round(m.freq_hz, 4), m.label, m.stabilised_by, m.loop_gain_db,
+             float("nan") if m.phase_margin_deg is None else m.phase_margin_deg, "yes" if m.meets_target else "NO"]
+            for m in rep.modes]
+
+
+def _loop_rows(rep):
+    t = rep.targets
+    return [["gain margin (dB)", rep.rigid_only.gain_margin_db, rep.full_loop.gain_margin_db, f">= {t.gain_margin_db:g}"],
+            ["phase margin (deg)", rep.rigid_only.phase_margin_deg, rep.full_loop.phase_margin_deg,
+             f">= {t.phase_margin_deg:g}"],
+            ["delay margin (s)", rep.rigid_only.delay_margin_s, rep.full_loop.delay_margin_s,
+             f">= {t.delay_margin_s:g}"],
+            ["crossover (rad/s)", rep.rigid_only.crossover_rad_s, rep.full_loop.crossover_rad_s, "-"]]
+
+
+LOOP_HEADERS = ["margin", "rigid-only loop", "full loop", "target"]
 
 
 def cmd_margins(args) -> int:
     from . import plots
-    from .attitude import loop_frequency_response, margin_grid, margins
+    from .attitude import design_autopilot, loop_frequency_response, margin_grid, margins, pitch_plant
     from .io.output import check_out_file, write_figure
     from .tables import csv_text, format_table
     plot = None if args.plot is None else check_out_file(args.plot, "--plot", args.force)
-    _, model, plant, ap, targets = _attitude_setup(args)
+    _, model, sensor_z, bending_damping, actuator, targets = _attitude_setup(args)
+    plant = pitch_plant(model, sensor_z, bending_damping=bending_damping)
+    _check_bending_band(plant, args.bending_max_hz)
+    ap = design_autopilot(plant, crossover_rad_s=args.crossover, actuator=actuator)
+    if args.no_filter:
+        ap = ap.without_filter()
     rep = margins(plant, ap, targets)
     if plot is not None:
         omega = margin_grid(plant)
         fig = plots.loop_figure(omega, loop_frequency_response(plant, ap, omega), rep,
-                                f"Attitude loop, {args.method} model, sensors at z = {args.sensor_z:g} m"
+                                f"Attitude loop, {args.method} model, sensors at z = {sensor_z:g} m"
                                 f"{', no bending filter' if args.no_filter else ''}")
         write_figure(fig, plot, "margins")
     status = 0 if rep.targets_met or args.no_filter else 1
     if args.format == "json":
-        out = rep.to_json()
-        out["targets_met"] = rep.targets_met
-        print(json.dumps(out, indent=2, default=lambda x: None))
+        print(json.dumps(rep.to_json(), indent=2, default=lambda x: None))
         return status
-    r = rep.rigid
-    t = rep.targets
-    if args.format == "csv":  # the rigid margins first, then one row per bending mode
-        rows = [["rigid", "", "", "", r["gain_margin_db"], r["phase_margin_deg"], r["delay_margin_s"],
-                 r["gain_margin_db"] >= t.gain_margin_db and r["phase_margin_deg"] >= t.phase_margin_deg
-                 and r["delay_margin_s"] >= t.delay_margin_s]]
-        rows += [[m["label"], m["freq_hz"], m["stabilised_by"], m["loop_gain_db"], "",
-                  "" if m["phase_margin_deg"] is None else m["phase_margin_deg"], "", m["meets_target"]]
-                 for m in rep.modes]
-        sys.stdout.write(csv_text(["mode", "freq_hz", "stabilised_by", "loop_gain_db", "gain_margin_db",
+    if args.format == "csv":  # the loop margins first, then one row per bending mode
+        rows = [[k, "", "", "", r.gain_margin_db, r.phase_margin_deg, r.delay_margin_s, ""]
+                for k, r in (("rigid_only", rep.rigid_only), ("full_loop", rep.full_loop))]
+        rows += [[m.label, m.freq_hz, m.stabilised_by, m.loop_gain_db, "",
+                  "" if m.phase_margin_deg is None else m.phase_margin_deg, "", m.meets_target] for m in rep.modes]
+        sys.stdout.write(csv_text(["loop_or_mode", "freq_hz", "stabilised_by", "loop_gain_db", "gain_margin_db",
                                    "phase_margin_deg", "delay_margin_s", "meets_target"], rows))
         return status
+    t = rep.targets
     print(f"Attitude loop of the {args.method} model ({plant.n_bending} bending modes seen), sensors at "
-          f"z = {args.sensor_z:g} m, PD crossover {args.crossover:g} rad/s, "
+          f"z = {sensor_z:g} m, PD crossover {args.crossover:g} rad/s, "
           f"{'no bending filter' if args.no_filter else 'bending filter: ' + ', '.join(f'{f.kind} {f.freq_hz:.2f} Hz' for f in ap.filters)}")
-    print(format_table(["rigid-body margin", "value", "target"], [
-        ["gain margin (dB)", r["gain_margin_db"], f">= {t.gain_margin_db:g}"],
-        ["phase margin (deg)", r["phase_margin_deg"], f">= {t.phase_margin_deg:g}"],
-        ["delay margin (s)", r["delay_margin_s"], f">= {t.delay_margin_s:g}"],
-        ["crossover (rad/s)", r["crossover_rad_s"], "-"]], digits=4))
+    print("rigid-only loop: bending modes removed from the plant; full loop: read from the whole loop's frequency "
+          "response below half the first bending frequency")
+    print(format_table(LOOP_HEADERS, _loop_rows(rep), digits=4))
     print(f"\nBending modes up to {t.bending_max_hz:g} Hz (gain-stabilised: >= {t.bending_gain_margin_db:g} dB "
           f"below 0 dB; phase-stabilised: >= {t.bending_phase_margin_deg:g} deg):")
     print(format_table(["freq (Hz)", "mode", "stabilised by", "loop gain (dB)", "phase margin (deg)", "meets target"],
@@ -580,19 +595,19 @@ def cmd_margins(args) -> int:
     return status
 
 
+ROBUSTNESS_HEADERS = ["freq x", "damping", "effect. x", "GM (dB)", "PM (deg)", "DM (s)", "min bend GM (dB)",
+                      "min bend PM (deg)", "stable", "targets"]
+
+
 def cmd_attitude(args) -> int:
     import time
     import numpy as np
-    from . import plots
-    from .attitude import (closed_loop_flight, closed_loop_poles, loop_frequency_response, margin_grid, margins,
-                           robustness_sweep)
     from .io.output import check_out_dir, output_folder
-    from .response import flight_response
+    from .studies.attitude import attitude_study
     from .tables import csv_text, format_table
-    from .trajectory import ascent
     check_out_dir(args.out, "--out", args.force)
     check_positive(args.dt, "--dt", "s")
-    vehicle, model, plant, ap, targets = _attitude_setup(args)
+    vehicle, model, sensor_z, bending_damping, actuator, targets = _attitude_setup(args)
     t_end = float(vehicle.pitch_program.times_s[-1])
     f1 = _first_elastic_hz(model)
     f_fast = max(f1, args.actuator_bandwidth / (2 * np.pi))
@@ -601,54 +616,23 @@ def cmd_attitude(args) -> int:
                        f"({args.actuator_bandwidth / (2 * np.pi):.4g} Hz) need {STEPS_PER_PERIOD} steps per period")
     with output_folder(args.out, "--out", args.force, "attitude") as out:
         t0 = time.perf_counter()
-        rep = margins(plant, ap, targets)
-        rep0 = margins(plant, ap.without_filter(), targets)
-        omega = margin_grid(plant)
-        _save(plots.loop_figure(omega, loop_frequency_response(plant, ap, omega), rep,
-                                f"Attitude loop with bending filter, {args.method}, z = {args.sensor_z:g} m"),
-              out / "loop_filtered.png")
-        _save(plots.loop_figure(omega, loop_frequency_response(plant, ap.without_filter(), omega), rep0,
-                                f"Attitude loop WITHOUT bending filter, {args.method}, z = {args.sensor_z:g} m"),
-              out / "loop_unfiltered.png")
-        _save(plots.pole_map_figure({
-            f"without bending filter: {'stable' if rep0.closed_loop_stable else 'UNSTABLE'}":
-                closed_loop_poles(plant, ap.without_filter()),
-            f"with bending filter: {'stable' if rep.closed_loop_stable else 'UNSTABLE'}": closed_loop_poles(plant, ap)},
-            f"Closed-loop poles, sensors at z = {args.sensor_z:g} m ({args.method})"), out / "poles.png")
-        _status(f"margins and pole maps ({time.perf_counter() - t0:.1f} s); closed-loop flight: 3 passes x "
-                f"{n:,} steps")
-        t0 = time.perf_counter()
-        traj = ascent(vehicle=vehicle)
-        flight = closed_loop_flight(model, ap, plant, traj, dt_s=args.dt)
-        open_loop = flight_response(model, traj, solver="modal")
-        _save(plots.closed_loop_flight_figure(flight, traj, open_loop), out / "closed_loop_flight.png")
-        _status(f"closed-loop flight ({time.perf_counter() - t0:.1f} s); robustness sweep: 27 cases")
-        t0 = time.perf_counter()
-        rows = robustness_sweep(model, ap, args.sensor_z, targets=targets)
-        _save(plots.robustness_figure(rows), out / "robustness.png")
-        keys = list(rows[0])
+        _status(f"attitude study: margins, pole maps, closed-loop flight (3 passes x {n:,} steps), robustness box")
+
+        def stage(name):
+            nonlocal t0
+            _status(f"{name} ({time.perf_counter() - t0:.1f} s)")
+            t0 = time.perf_counter()
+
+        study = attitude_study(model, sensor_z, crossover_rad_s=args.crossover, bending_damping=bending_damping,
+                               actuator=actuator, targets=targets, dt_s=args.dt, filtered=not args.no_filter,
+                               progress=stage)
+        _check_bending_band(study.plant, args.bending_max_hz)
+        for name, fig in study.figures().items():
+            _save(fig, out / f"{name}.png")
+        summary = study.to_json()
+        rows = summary["robustness"]["rows"]
+        keys = list(rows[0]) if rows else []
         _write_text(out / "robustness.csv", csv_text(keys, [[r[k] for k in keys] for r in rows]))
-        _status(f"robustness sweep, {len(rows)} cases ({time.perf_counter() - t0:.1f} s)")
-
-        def worst(key):
-            return min(rows, key=lambda r: r[key])
-
-        d = flight["deflections"]
-        lab = list(d.output_labels)
-        ol = list(open_loop.output_labels)
-        summary = {
-            "margins": rep.to_json(), "margins_without_filter": rep0.to_json(), "targets_met": rep.targets_met,
-            "flight": {"max_tracking_error_deg": float(np.degrees(np.abs(flight["tracking_error"]).max())),
-                       "max_gimbal_deg": float(np.degrees(np.abs(flight["delta"]).max())),
-                       "paper_max_delta_deg": float(np.degrees(np.abs(traj.delta).max())),
-                       "peak_w_cg_mm": float(np.abs(d.outputs[lab.index("w_cg")]).max() * 1e3),
-                       "peak_w_nose_mm": float(np.abs(d.outputs[lab.index("w_nose")]).max() * 1e3),
-                       "paper_program_peak_w_cg_mm": float(np.abs(open_loop.outputs[ol.index("w_cg")]).max() * 1e3)},
-            "robustness": {"cases": len(rows), "all_stable": all(r["closed_loop_stable"] for r in rows),
-                           "targets_met": sum(r["targets_met"] for r in rows),
-                           "worst_bending_gain_margin": worst("min_bending_gain_margin_db"),
-                           "worst_phase_margin": worst("phase_margin_deg"), "worst_gain_margin": worst("gain_margin_db")},
-        }
         _write_text(out / "attitude.json", json.dumps(summary, indent=2, default=lambda x: None))
     out = Path(args.out)
     if args.format == "json":
@@ -657,20 +641,22 @@ def cmd_attitude(args) -> int:
     if args.format == "csv":  # the main table: the robustness sweep
         sys.stdout.write(csv_text(keys, [[r[k] for k in keys] for r in rows]))
         return 0
+    rep, rep0 = study.margins, study.margins_without_filter
     f = summary["flight"]
-    print(f"rigid margins: GM {rep.rigid['gain_margin_db']:.1f} dB, PM {rep.rigid['phase_margin_deg']:.1f} deg, "
-          f"DM {rep.rigid['delay_margin_s'] * 1e3:.0f} ms; closed loop with filter "
-          f"{'stable' if rep.closed_loop_stable else 'UNSTABLE'}, without "
+    r = rep.full_loop
+    print(f"full-loop margins: GM {r.gain_margin_db:.1f} dB, PM {r.phase_margin_deg:.1f} deg, "
+          f"DM {r.delay_margin_s * 1e3:.0f} ms (rigid-only loop: GM {rep.rigid_only.gain_margin_db:.1f} dB); "
+          f"closed loop with filter {'stable' if rep.closed_loop_stable else 'UNSTABLE'}, without "
           f"{'stable' if rep0.closed_loop_stable else 'UNSTABLE'} (largest real part {rep0.max_pole_real:.3g} 1/s)")
+    peaks = ", ".join(f"{o} {v:.3f} mm" for o, v in f["peak_deflection_mm"].items() if v is not None and o[0] == "w")
     print(f"closed-loop flight: tracking error <= {f['max_tracking_error_deg']:.3f} deg, gimbal <= "
-          f"{f['max_gimbal_deg']:.3f} deg (paper's delta up to {f['paper_max_delta_deg']:.1f} deg); w_cg peak "
-          f"{f['peak_w_cg_mm']:.3f} mm (paper program: {f['paper_program_peak_w_cg_mm']:.2f} mm)")
-    wb = summary["robustness"]["worst_bending_gain_margin"]
-    print(f"robustness: {len(rows)} cases, all stable: {summary['robustness']['all_stable']}, targets met in "
-          f"{summary['robustness']['targets_met']}; worst bending gain margin {wb['min_bending_gain_margin_db']:.1f} dB at "
-          f"frequency x{wb['freq_scale']:g}, damping {wb['bending_damping'] * 100:g} %, effectiveness x{wb['effectiveness']:g}")
-    print(format_table(["freq x", "damping", "effect. x", "GM (dB)", "PM (deg)", "DM (s)", "min bend GM (dB)",
-                        "min bend PM (deg)", "stable", "targets"],
+          f"{f['max_gimbal_deg']:.3f} deg (paper's delta up to {f['paper_max_delta_deg']:.1f} deg); peaks: {peaks}")
+    rb = summary["robustness"]
+    wb = rb["worst_bending_gain_margin"]
+    print(f"robustness: {rb['cases']} cases, all stable: {rb['all_stable']}, targets met in {rb['targets_met']}; "
+          f"worst bending gain margin {wb['min_bending_gain_margin_db']:.1f} dB at frequency x{wb['freq_scale']:g}, "
+          f"damping {wb['bending_damping'] * 100:g} %, effectiveness x{wb['effectiveness']:g}")
+    print(format_table(ROBUSTNESS_HEADERS,
                        [[r["freq_scale"], r["bending_damping"], r["effectiveness"], r["gain_margin_db"],
                          r["phase_margin_deg"], r["delay_margin_s"], r["min_bending_gain_margin_db"],
                          r["min_bending_phase_margin_deg"], r["closed_loop_stable"], r["targets_met"]] for r in rows],
@@ -799,7 +785,9 @@ def build_parser() -> argparse.ArgumentParser:
     def add_attitude(p):
         _add_vehicle(p)
         p.add_argument("--method", default="double-compatible", help="structural model (default: double-compatible)")
-        p.add_argument("--sensor-z", type=float, default=15.0, help="attitude/rate sensor station, m (default: 15)")
+        p.add_argument("--sensor-z", type=float, default=None,
+                       help="attitude/rate sensor station, m (default: the vehicle's [study] sensor_z_m; 15 for the "
+                            "paper's vehicle)")
         p.add_argument("--crossover", type=float, default=1.0, help="rigid-body loop frequency, rad/s (default: 1.0)")
         p.add_argument("--bending-damping", type=float, default=0.005, help="bending modal damping (default: 0.005)")
         p.add_argument("--actuator-bandwidth", type=float, default=70.0, help="TVC actuator, rad/s (default: 70)")
