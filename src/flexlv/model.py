@@ -9,16 +9,22 @@ responses) takes "a structural model" and never asks which method built it.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from .damping import modal_damping_coefficients, Rayleigh
+from .eigen import (DENSE_LIMIT, dense_modes, omega2_scale, sparse_lowest_modes, split_rigid,  # noqa: F401
+                    verify_modes)
 from .errors import FlexlvError
-from .fem.assembly import PartsFE
+from .threads import blas_threads
 from .vehicle import Vehicle
+
+if TYPE_CHECKING:  # fem.assembly imports this module: no import of flexlv.fem at run time
+    from .fem.assembly import PartsFE
 
 __all__ = ["StructuralModel", "ModalBasis", "RIGID_TOL", "DENSE_LIMIT", "RIGID_LABELS"]
 
@@ -31,17 +37,9 @@ __all__ = ["StructuralModel", "ModalBasis", "RIGID_TOL", "DENSE_LIMIT", "RIGID_L
 #: above the rigid modes' round-off (~1e-6); for the 100x refined FEM it is 8
 #: against a round-off below 1.
 RIGID_TOL = 1e-12
-#: Models (and parts) with more coordinates than this use sparse shift-invert
-#: Lanczos for their lowest modes; below it all modes are computed densely
-#: (the paper's parts and FEM, where the residual flexibility is formed
-#: from the deleted modes exactly as the paper writes it).
-DENSE_LIMIT = 1000
+#: (:data:`DENSE_LIMIT`, the size above which sparse Lanczos is used, lives in :mod:`flexlv.eigen`.)
 #: Names of the rigid-body modes, in order.
 RIGID_LABELS = ("rigid_axial", "rigid_transverse", "rigid_pitch")
-
-
-def _dense(a) -> np.ndarray:
-    return a.toarray() if sp.issparse(a) else np.asarray(a)
 
 
 @dataclass(frozen=True)
@@ -155,23 +153,33 @@ class StructuralModel:
         key = ("modes", int(n_modes), float(rigid_tol))
         if key in self._cache:
             return self._cache[key]
+        with blas_threads():
+            basis = self._solve_modes(int(n_modes), float(rigid_tol))
+        self._cache[key] = basis
+        return basis
+
+    def _solve_modes(self, n_modes: int, rigid_tol: float) -> ModalBasis:
+        n = self.n_dofs
+        what = f"{self.method} model ({n} DoFs)"
+        rigid = self.rigid_body_modes()
         if n <= DENSE_LIMIT:
             full = ("eig",)
             if full not in self._cache:
-                self._cache[full] = _dense_modes(self.K, self.M)
-            lam, vec = self._cache[full]
-            lam, vec = lam[:n_modes], vec[:, :n_modes]
+                self._cache[full] = dense_modes(self.K, self.M)
+            lam_all, vec_all = self._cache[full]
+            lam, vec = lam_all[:n_modes], vec_all[:, :n_modes]
+            lam_next = float(lam_all[n_modes]) if n_modes < n else None
         else:
-            lam, vec = _sparse_lowest_modes(self.K, self.M, n_modes)
-        rigid = self.rigid_body_modes()
+            lam, vec = sparse_lowest_modes(self.K, self.M, n_modes, n_extra=1)
+            lam_next = float(lam[n_modes]) if lam.size > n_modes else None
+            lam, vec = lam[:n_modes], vec[:, :n_modes]
         lam, vec, n_rigid = split_rigid(lam, vec, self.M, rigid, rigid_tol * omega2_scale(self.K, self.M))
+        verify_modes(self.K, self.M, lam, vec, n_rigid, what, lam_next=lam_next)
         labels = [f"mode{k + 1}" for k in range(lam.size)]
         if n_rigid == 3 and rigid is not None:
             labels[:3] = RIGID_LABELS
-        basis = ModalBasis(freq_rad=np.sqrt(np.maximum(lam, 0.0)), shapes=vec, n_rigid=n_rigid,
-                           rigid_tol=float(rigid_tol), labels=tuple(labels))
-        self._cache[key] = basis
-        return basis
+        return ModalBasis(freq_rad=np.sqrt(np.maximum(lam, 0.0)), shapes=vec, n_rigid=n_rigid,
+                          rigid_tol=float(rigid_tol), labels=tuple(labels))
 
     @property
     def n_rigid(self) -> int:
@@ -229,101 +237,61 @@ class StructuralModel:
         Bp, names = self.parts.engine_loads()
         return np.asarray(self.recovery.T @ Bp), names
 
+    @property
+    def B(self) -> np.ndarray:
+        """Engine load matrix ``B = R^T B_p`` (n_dofs x 2 n_engines), unit thrust components.
+
+        Columns in the order of :meth:`engine_loads` (``F1_lat, F1_ax, ...``).
+        Dense for every model (the FEM's too: it has only 2 columns per engine,
+        so a dense array costs less than its sparse ``M`` and ``K``).
+        """
+        return self.engine_loads()[0]
+
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        """Names of the columns of :attr:`B`."""
+        return self.parts.engine_loads()[1]
+
+    def damping_matrix(self, damping) -> Any:
+        """Viscous damping matrix ``C`` (N s/m) in the model's coordinates.
+
+        Parameters
+        ----------
+        damping : None, float, sequence of float, or Rayleigh
+            The plant's damping specs (:func:`flexlv.damping.modal_damping_coefficients`):
+            None (zero), one modal damping ratio for every elastic mode, one
+            per elastic mode (``n_dofs - n_rigid`` of them), or
+            ``Rayleigh(alpha, beta)``.
+
+        Returns
+        -------
+        ndarray or scipy.sparse array
+            Rayleigh: ``alpha M + beta K`` (sparse for the sparse FEM).
+            Modal: ``C = M Phi diag(2 zeta_i omega_i) Phi^T M``, so that
+            ``Phi^T C Phi = diag(2 zeta omega)`` with the rigid modes undamped.
+            The modal form needs every mode, so it is built for dense models
+            only (the reductions and FEMs up to ``DENSE_LIMIT`` DoFs); a sparse
+            model accepts Rayleigh damping or None.
+        """
+        if damping is None:
+            return sp.csr_array(self.M.shape) if sp.issparse(self.M) else np.zeros(self.M.shape)
+        if not isinstance(damping, Rayleigh) and hasattr(damping, "alpha") and hasattr(damping, "beta"):
+            damping = Rayleigh(damping.alpha, damping.beta)  # flexlv.plant.Rayleigh, before the merge
+        if isinstance(damping, Rayleigh):
+            modal_damping_coefficients(np.zeros(1), 0, damping)  # validates alpha, beta
+            C = damping.alpha * self.M + damping.beta * self.K
+            return sp.csr_array(C) if sp.issparse(C) else C
+        if self.n_dofs > DENSE_LIMIT:
+            raise FlexlvError(
+                f"modal damping needs all {self.n_dofs} modes of this {self.method} model (more than "
+                f"{DENSE_LIMIT}): give Rayleigh(alpha, beta) damping, or use a reduced model")
+        basis = self.modal_analysis(self.n_dofs)
+        c = modal_damping_coefficients(basis.freq_rad, basis.n_rigid, damping)
+        M = self.M.toarray() if sp.issparse(self.M) else np.asarray(self.M)
+        MPhi = M @ basis.shapes
+        C = (MPhi * c) @ MPhi.T
+        return 0.5 * (C + C.T)
+
     def part_displacements(self, q: np.ndarray) -> np.ndarray:
         """Part-space displacements ``u = R q`` (rows: part DoFs)."""
         return np.asarray(self.recovery @ q)
-
-
-def split_rigid(lam: np.ndarray, vec: np.ndarray, M, rigid: np.ndarray | None,
-                lam_tol: float) -> tuple[np.ndarray, np.ndarray, int]:
-    """Classify the rigid modes of an eigen-solution and clean them.
-
-    When the exact rigid shapes ``rigid`` (mass-normalised, mutually
-    mass-orthogonal) are known, the rigid modes are the computed modes lying
-    in their span (M-projection > 1/2): a test on shapes, robust where the
-    rigid modes' round-off in omega^2 approaches the first elastic omega^2
-    (refined meshes, where that round-off grows as h^-4).  They are replaced
-    by the exact shapes, the elastic modes are re-orthogonalised against them,
-    and their omega^2 set to 0.  Otherwise a mode is rigid when
-    ``omega^2 < lam_tol``.
-
-    Returns
-    -------
-    lam, vec, n_rigid
-    """
-    lam = lam.copy()
-    vec = vec.copy()
-    n_rigid = int(np.sum(lam < lam_tol))
-    if rigid is not None and rigid.shape[1] and lam.size >= rigid.shape[1]:
-        proj = rigid.T @ (M @ vec)
-        in_span = np.sum(proj**2, axis=0) > 0.5
-        k = rigid.shape[1]
-        if in_span.sum() == k and np.all(in_span[:k]):
-            n_rigid = k
-            vec[:, :k] = rigid
-            e = vec[:, k:]
-            e -= rigid @ proj[:, k:]
-            vec[:, k:] = e / np.sqrt(np.einsum("ij,ij->j", e, M @ e))
-    lam[:n_rigid] = 0.0
-    return lam, vec, n_rigid
-
-
-def omega2_scale(K, M) -> float:
-    """Largest diagonal ratio K_ii / M_ii ((rad/s)^2): the scale of the model's top omega^2."""
-    kd = K.diagonal() if sp.issparse(K) else np.diag(K)
-    md = M.diagonal() if sp.issparse(M) else np.diag(M)
-    return float(np.max(np.abs(kd) / np.maximum(np.abs(md), 1e-300)))
-
-
-def _dense_modes(K, M) -> tuple[np.ndarray, np.ndarray]:
-    """All modes of a small pencil, block by block when it decouples exactly.
-
-    A sparse model whose sparsity graph splits (the planar beam's axial and
-    transverse motions) is solved one block at a time: the modes are then
-    exactly pure, instead of mixing wherever an axial and a bending mode are
-    nearly degenerate, and the solve is cheaper.
-    """
-    if sp.issparse(K):
-        from scipy.sparse.csgraph import connected_components
-        pattern = (abs(sp.csr_array(K)) + abs(sp.csr_array(M))) != 0
-        n_blocks, label = connected_components(pattern, directed=False)
-        if n_blocks > 1:
-            n = K.shape[0]
-            lam_all = np.empty(n)
-            vec_all = np.zeros((n, n))
-            col = 0
-            Kd, Md = _dense(K), _dense(M)
-            for b in range(n_blocks):
-                idx = np.flatnonzero(label == b)
-                lam, vec = sla.eigh(Kd[np.ix_(idx, idx)], Md[np.ix_(idx, idx)])
-                lam_all[col:col + idx.size] = lam
-                vec_all[np.ix_(idx, np.arange(col, col + idx.size))] = vec
-                col += idx.size
-            order = np.argsort(lam_all, kind="stable")
-            return lam_all[order], vec_all[:, order]
-    return sla.eigh(_dense(K), _dense(M))
-
-
-def _sparse_lowest_modes(K, M, n_modes: int) -> tuple[np.ndarray, np.ndarray]:
-    """Lowest modes of a large sparse pencil: shift-invert Lanczos, then Rayleigh-Ritz.
-
-    ARPACK (scipy's ``eigsh``) in shift-invert mode finds the subspace; a
-    small negative shift (1e-8 of the omega^2 scale) keeps ``K - sigma M``
-    non-singular with rigid modes.  On refined meshes the Lanczos eigenvalues
-    carry round-off growing as h^-4 (0.3 % on the first mode of the 100x
-    refined vehicle), while Rayleigh quotients of the same vectors do not, so
-    the eigenvalues are re-solved on the subspace (``V^T K V``, ``V^T M V``):
-    1e-5 there, and monotone under refinement.
-    """
-    Kc = sp.csc_matrix(K)
-    Mc = sp.csc_matrix(M)
-    sigma = -1e-8 * omega2_scale(Kc, Mc)
-    # a fixed starting vector: ARPACK's random one would make the round-off differ run to run
-    v0 = np.random.default_rng(0).standard_normal(Kc.shape[0])
-    _, V = spla.eigsh(Kc, k=n_modes, M=Mc, sigma=sigma, which="LM", v0=v0)
-    Kr = V.T @ (Kc @ V)
-    Mr = V.T @ (Mc @ V)
-    lam, Y = sla.eigh(0.5 * (Kr + Kr.T), 0.5 * (Mr + Mr.T))
-    vec = V @ Y
-    vec = vec / np.sqrt(np.einsum("ij,ij->j", vec, Mc @ vec))
-    return lam, vec

@@ -11,10 +11,11 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from ..eigen import DENSE_LIMIT, omega2_scale, sparse_lowest_modes, split_rigid, verify_modes
 from ..errors import FlexlvError
 from ..fem.assembly import PartsFE
 from ..fem.component import BeamComponent
-from ..model import DENSE_LIMIT, StructuralModel, omega2_scale, split_rigid
+from ..model import StructuralModel
 
 __all__ = ["ReducedModel", "resolve_retained", "ComponentModes", "component_free_modes", "retained_free_modes",
            "fixed_interface_modes", "residual_flexibility", "METHODS", "RIGID_TOL_PART"]
@@ -36,11 +37,6 @@ class ReducedModel(StructuralModel):
     def retained_modes(self) -> dict[str, int]:
         """Component modes kept per part."""
         return dict(self.details["retained_modes"])
-
-    @property
-    def B(self) -> np.ndarray:
-        """Input matrix B-bar of Eq. (25) for the engines' thrust components (unit forces)."""
-        return self.engine_loads()[0]
 
 
 def resolve_retained(parts: PartsFE, keep, cutoff_hz) -> dict[str, int | tuple[str, float]]:
@@ -148,10 +144,12 @@ def component_free_modes(comp: BeamComponent, request) -> ComponentModes:
             raise FlexlvError(f"part {comp.part.name!r} has {n} DoFs: give a mode count, not a cut-off, "
                               f"for parts larger than {DENSE_LIMIT} DoFs")
         k = int(request)
-        from ..model import _sparse_lowest_modes
-        lam, vec = _sparse_lowest_modes(comp.K, comp.M, k)
+        lam, vec = sparse_lowest_modes(comp.K, comp.M, k, n_extra=1)
     lam, vec, n_rigid = split_rigid(lam, vec, comp.M, _rigid_shapes(comp),
                                     RIGID_TOL_PART * omega2_scale(comp.K, comp.M))
+    lam_next = float(lam[k]) if lam.size > k else None
+    verify_modes(comp.K, comp.M, lam[:k], vec[:, :k], min(n_rigid, k),
+                 f"free-free modes of part {comp.part.name!r} ({n} DoFs)", lam_next=lam_next)
     if n <= DENSE_LIMIT:
         return ComponentModes(lam[:k], vec[:, :k], min(n_rigid, k), lam[k:], vec[:, k:])
     return ComponentModes(lam[:k], vec[:, :k], min(n_rigid, k))
@@ -237,12 +235,15 @@ def fixed_interface_modes(comp: BeamComponent, boundary: np.ndarray, request) ->
         Kd = Kii.toarray()
         lam, vec = sla.eigh(Kd, Mii.toarray())
         k = _count_for(request, lam, name, "fixed-interface")
+        lam_next = float(lam[k]) if k < lam.size else None
         lam, vec = lam[:k], vec[:, :k]
         if lam[0] < RIGID_TOL_PART * omega2_scale(Kii, Mii):
             raise FlexlvError(
                 f"part {name!r} is not restrained by its interface DoFs (fixed-interface rigid mode): "
                 f"the fixed-interface method needs every part held by its joints"
             )
+        verify_modes(Kii, Mii, lam, vec, 0, f"fixed-interface modes of part {name!r} ({internal.size} DoFs)",
+                     lam_next=lam_next)
         try:
             Psi = -sla.solve(Kd, Kib.toarray(), assume_a="pos")
         except np.linalg.LinAlgError:
@@ -250,7 +251,11 @@ def fixed_interface_modes(comp: BeamComponent, boundary: np.ndarray, request) ->
     else:
         if isinstance(request, tuple):
             raise FlexlvError(f"part {name!r} is large: give a mode count, not a cut-off")
-        from ..model import _sparse_lowest_modes
-        lam, vec = _sparse_lowest_modes(Kii, Mii, int(request))
+        k = int(request)
+        lam, vec = sparse_lowest_modes(Kii, Mii, k, n_extra=1)
+        lam_next = float(lam[k]) if lam.size > k else None
+        lam, vec = lam[:k], vec[:, :k]
+        verify_modes(Kii, Mii, lam, vec, 0, f"fixed-interface modes of part {name!r} ({internal.size} DoFs)",
+                     lam_next=lam_next)
         Psi = -spla.splu(sp.csc_matrix(Kii)).solve(Kib.toarray())
     return internal, lam, vec, Psi

@@ -25,7 +25,7 @@ import scipy.linalg as sla
 
 from ..errors import FlexlvError
 from ..fem.assembly import PartsFE
-from ..model import DENSE_LIMIT
+from ..eigen import DENSE_LIMIT
 from .common import component_free_modes, residual_flexibility, retained_free_modes
 from .synthesis import block_modes, project
 

@@ -1,0 +1,336 @@
+"""Eigen-solvers of the structural models, each answer checked before it is returned.
+
+Two solvers: :func:`dense_modes` (every mode, LAPACK, block by block when the
+pencil decouples) and :func:`sparse_lowest_modes` (shift-invert Lanczos and a
+Rayleigh-Ritz re-solve, for large sparse models).  Every solution passes
+:func:`verify_modes` or raises a :class:`~flexlv.errors.FlexlvError` that gives
+the numbers:
+
+* **M-orthogonality** ``max |Phi^T M Phi - I| <= ORTHOGONALITY_TOL``;
+* **residuals** in the energy norm (see :func:`relative_residuals`): for each
+  elastic pair, ``eta = sqrt(r^T K^+ r / phi^T K phi)`` with
+  ``r = K phi - omega^2 M phi`` is a rigorous bound on the relative distance
+  from the computed omega^2 to the nearest exact eigenvalue of the pencil;
+  with the gap to the neighbouring eigenvalues, ``eta^2 / gap`` bounds the
+  error of the Rayleigh quotient (Kato-Temple).  The smaller of the two bounds
+  must stay below :data:`EIGENVALUE_RTOL`.  (The plain 2-norm ratio
+  ``||r|| / ||K phi||`` is useless on fine meshes: it is dominated by the
+  round-off of the product ``K phi`` itself, 0.3 to 1.0 on the 100x refined
+  vehicle whose first frequency is right to 3e-6, whereas that round-off sits
+  at the top of the spectrum, where the K^+ weighting makes it negligible.)
+* **Sturm count** (:func:`sturm_count`): the inertia of ``K - sigma M``
+  at a shift between the last returned and the next eigenvalue equals the
+  number of modes returned, so no mode was skipped.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .errors import FlexlvError
+
+__all__ = ["DENSE_LIMIT", "EIGENVALUE_RTOL", "ORTHOGONALITY_TOL", "EigenCheck", "omega2_scale", "split_rigid",
+           "dense_modes", "sparse_lowest_modes", "relative_residuals", "sturm_count", "verify_modes"]
+
+#: Models (and parts) with more coordinates than this use sparse shift-invert
+#: Lanczos for their lowest modes; below it all modes are computed densely.
+DENSE_LIMIT = 1000
+#: Largest accepted relative error bound of a computed elastic omega^2 (a
+#: frequency error of half of it, 1e-5): ten times tighter than the 1e-4 that
+#: flexlv promises on the first elastic frequency, so that the round-off of
+#: the eigen-solution never uses up the budget of the mesh.
+EIGENVALUE_RTOL = 2e-5
+#: Largest accepted ``max |Phi^T M Phi - I|``.  A loss of orthogonality delta
+#: couples the modal coordinates by delta, so 1e-6 keeps that coupling two
+#: decades below the 1e-4 accuracy flexlv promises; the solvers return
+#: ~1e-15 (dense, paper FEM), 1e-11 (Lanczos, 100x refined FEM) and 2e-8
+#: (300x), so only a broken solution trips it (the accuracy itself is the
+#: residual check's job).
+ORTHOGONALITY_TOL = 1e-6
+
+
+def _dense(a) -> np.ndarray:
+    return a.toarray() if sp.issparse(a) else np.asarray(a)
+
+
+def omega2_scale(K, M) -> float:
+    """Largest diagonal ratio K_ii / M_ii ((rad/s)^2): the scale of the model's top omega^2."""
+    kd = K.diagonal() if sp.issparse(K) else np.diag(K)
+    md = M.diagonal() if sp.issparse(M) else np.diag(M)
+    return float(np.max(np.abs(kd) / np.maximum(np.abs(md), 1e-300)))
+
+
+@dataclass(frozen=True)
+class EigenCheck:
+    """What :func:`verify_modes` measured.
+
+    Attributes
+    ----------
+    orthogonality : float
+        ``max |Phi^T M Phi - I|``.
+    residual : ndarray
+        Energy-norm relative residual ``eta`` of every mode (0 for rigid modes).
+    error_bound : ndarray
+        Bound on the relative error of each omega^2 (min of eta and eta^2/gap).
+    sturm_shift : float or None
+        The shift sigma ((rad/s)^2) of the Sturm count, None when not counted.
+    sturm_count : int or None
+        Number of eigenvalues of the pencil below ``sturm_shift``.
+    """
+
+    orthogonality: float
+    residual: np.ndarray
+    error_bound: np.ndarray
+    sturm_shift: float | None
+    sturm_count: int | None
+
+
+def _factor(K, M, sigma: float):
+    """A solve with ``K - sigma M`` (sparse LU or dense Cholesky/LU)."""
+    if sp.issparse(K) or sp.issparse(M):
+        lu = spla.splu(sp.csc_matrix(K - sigma * M))
+        return lu.solve
+    A = _dense(K) - sigma * _dense(M)
+    try:
+        c = sla.cho_factor(A)
+        return lambda b: sla.cho_solve(c, b)
+    except np.linalg.LinAlgError:
+        lu = sla.lu_factor(A)
+        return lambda b: sla.lu_solve(lu, b)
+
+
+def relative_residuals(K, M, lam: np.ndarray, vec: np.ndarray, n_rigid: int = 0) -> np.ndarray:
+    """Energy-norm relative residuals ``eta_j = sqrt(r_j^T K^+ r_j / phi_j^T K phi_j)``.
+
+    With ``r = K phi - lam M phi`` and ``phi`` M-orthogonal to the rigid modes,
+    ``eta`` bounds ``min_k |1 - lam / lam_k|`` over the exact eigenvalues
+    ``lam_k`` (a weighted mean of their squares equals ``eta^2``).  ``K^+`` is
+    applied as ``(K - sigma M)^-1`` with ``sigma = -0.01 lam_min`` (far enough
+    from the rigid modes' zero for a safe factorisation), and the result scaled
+    by ``1 + |sigma| / lam_min``, which undoes the under-weighting.  Rigid modes (the first ``n_rigid``) get 0;
+    they are checked by :func:`split_rigid`.
+    """
+    eta = np.zeros(lam.size)
+    el = np.arange(n_rigid, lam.size)
+    if el.size == 0:
+        return eta
+    X = vec[:, el]
+    KX = K @ X
+    R = KX - (M @ X) * lam[el]
+    if n_rigid:
+        # r is M^-1-orthogonal to the rigid modes in exact arithmetic; drop the round-off
+        # there, which (K - sigma M)^-1 would amplify by 1/|sigma|
+        Pr = vec[:, :n_rigid]
+        R = R - M @ (Pr @ (Pr.T @ R))
+    lam_pos = lam[el][lam[el] > 0]
+    lam_min = lam_pos.min() if lam_pos.size else 1.0
+    sigma = -1e-2 * lam_min
+    solve = _factor(K, M, sigma)
+    KpR = solve(R)
+    # r^T K^+ r <= (1 + |sigma| / lam_min) r^T (K - sigma M)^-1 r: the factor keeps eta an upper bound
+    num = (1 + abs(sigma) / lam_min) * np.einsum("ij,ij->j", R, KpR)
+    den = np.einsum("ij,ij->j", X, KX)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        eta[el] = np.sqrt(np.abs(num) / np.where(den > 0, den, np.nan))
+    eta[el] = np.where(np.isfinite(eta[el]), eta[el], np.inf)
+    return eta
+
+
+def sturm_count(K, M, sigma: float) -> int:
+    """Number of eigenvalues of ``K phi = lam M phi`` below ``sigma`` (Sylvester's law of inertia).
+
+    Sparse: LU of ``K - sigma M`` in natural order without pivoting (SuperLU,
+    ``permc_spec="NATURAL"``, ``diag_pivot_thresh=0``), i.e. ``L D L^T`` with
+    ``D = diag(U)``: the count is that of the negative pivots.  The banded FE
+    matrices factor so with little fill.  Dense: ``scipy.linalg.ldl``
+    (Bunch-Kaufman), counting the negative eigenvalues of its 1x1 and 2x2 blocks.
+    """
+    if sp.issparse(K) or sp.issparse(M):
+        A = sp.csc_matrix(K - sigma * M)
+        lu = spla.splu(A, permc_spec="NATURAL", diag_pivot_thresh=0.0,
+                       options=dict(SymmetricMode=True))
+        n = A.shape[0]
+        if not (np.array_equal(lu.perm_r, np.arange(n)) and np.array_equal(lu.perm_c, np.arange(n))):
+            raise FlexlvError("Sturm count: the LU of K - sigma M pivoted, so its pivots do not give the inertia")
+        d = lu.U.diagonal()
+        return int(np.sum(d < 0))
+    A = _dense(K) - sigma * _dense(M)
+    _, D, _ = sla.ldl(A, lower=True)
+    n = D.shape[0]
+    count, i = 0, 0
+    while i < n:
+        if i + 1 < n and D[i + 1, i] != 0.0:
+            a, b, c = D[i, i], D[i + 1, i], D[i + 1, i + 1]
+            det = a * c - b * b
+            count += 1 if det < 0 else (2 if a + c < 0 else 0)
+            i += 2
+        else:
+            count += int(D[i, i] < 0)
+            i += 1
+    return count
+
+
+def verify_modes(K, M, lam: np.ndarray, vec: np.ndarray, n_rigid: int, what: str,
+                 lam_next: float | None = None, sturm: bool = True,
+                 rtol: float = EIGENVALUE_RTOL) -> EigenCheck:
+    """Check an eigen-solution of ``K phi = lam M phi``; raise FlexlvError when it fails.
+
+    Parameters
+    ----------
+    K, M : ndarray or sparse
+    lam, vec : ndarray
+        Ascending omega^2 ((rad/s)^2) and M-normalised modes (columns).
+    n_rigid : int
+        Leading rigid modes (exact shapes; not residual-checked).
+    what : str
+        Names the model in the error message.
+    lam_next : float, optional
+        The next computed eigenvalue above ``lam[-1]``: the Sturm shift is
+        placed between the two.  Without it, no Sturm count (a dense solution
+        of all modes cannot skip one).
+    sturm : bool
+        Count at all (off where the LU would cost more than the solution).
+    rtol : float
+        Accepted relative error bound of omega^2 (see :data:`EIGENVALUE_RTOL`).
+
+    Returns
+    -------
+    EigenCheck
+    """
+    G = vec.T @ (M @ vec)
+    orth = float(np.abs(G - np.eye(lam.size)).max()) if lam.size else 0.0
+    if not orth <= ORTHOGONALITY_TOL:
+        raise FlexlvError(
+            f"{what}: the computed modes are not mass-orthonormal (max |Phi^T M Phi - I| = {orth:.1e} > "
+            f"{ORTHOGONALITY_TOL:.0e}); the eigen-solution is wrong, refusing it")
+    eta = relative_residuals(K, M, lam, vec, n_rigid)
+    # gap of each omega^2 to its computed neighbours (relative), for the Kato-Temple bound
+    bound = eta.copy()
+    if lam.size > n_rigid:
+        el = lam[n_rigid:]
+        nb = np.concatenate([el, [lam_next]]) if lam_next is not None else el
+        gaps = np.full(el.size, np.inf)
+        for j in range(el.size):
+            others = np.delete(nb, j)
+            if others.size:
+                gaps[j] = np.min(np.abs(others - el[j])) / el[j]
+        kt = eta[n_rigid:] ** 2 / np.maximum(gaps - eta[n_rigid:], 1e-300)
+        kt = np.where(gaps > 2 * eta[n_rigid:], kt, np.inf)  # valid only when the gap exceeds the residual
+        bound[n_rigid:] = np.minimum(eta[n_rigid:], kt)
+    if lam.size and np.any(bound > rtol):
+        j = int(np.argmax(bound))
+        raise FlexlvError(
+            f"{what}: mode {j + 1} (omega^2 = {lam[j]:.6g} (rad/s)^2) has an energy-norm relative residual "
+            f"{eta[j]:.1e}, so its omega^2 may be off by {bound[j]:.1e} > the accepted {rtol:.0e}; "
+            f"the eigen-solution is not accurate enough (round-off of a too fine mesh?), refusing it")
+    shift = count = None
+    if sturm and lam_next is not None and lam.size:
+        top = lam[-1]
+        if lam_next > top * (1 + 4 * rtol) + 1e-300:
+            shift = 0.5 * (top + lam_next)
+            count = sturm_count(K, M, shift)
+            if count != lam.size:
+                raise FlexlvError(
+                    f"{what}: Sturm count {count} eigenvalues below omega^2 = {shift:.6g} (rad/s)^2, but the "
+                    f"solver found {lam.size}: it skipped {count - lam.size} mode(s); refusing its answer")
+    return EigenCheck(orth, eta, bound, shift, count)
+
+
+def split_rigid(lam: np.ndarray, vec: np.ndarray, M, rigid: np.ndarray | None,
+                lam_tol: float) -> tuple[np.ndarray, np.ndarray, int]:
+    """Classify the rigid modes of an eigen-solution and clean them.
+
+    When the exact rigid shapes ``rigid`` (mass-normalised, mutually
+    mass-orthogonal) are known, the rigid modes are the computed modes lying
+    in their span (M-projection > 1/2): a test on shapes, robust where the
+    rigid modes' round-off in omega^2 approaches the first elastic omega^2
+    (refined meshes, where that round-off grows as h^-4).  They are replaced
+    by the exact shapes, the elastic modes are re-orthogonalised against them,
+    and their omega^2 set to 0.  Otherwise a mode is rigid when
+    ``omega^2 < lam_tol``.
+
+    Returns
+    -------
+    lam, vec, n_rigid
+    """
+    lam = lam.copy()
+    vec = vec.copy()
+    n_rigid = int(np.sum(lam < lam_tol))
+    if rigid is not None and rigid.shape[1] and lam.size >= rigid.shape[1]:
+        proj = rigid.T @ (M @ vec)
+        in_span = np.sum(proj**2, axis=0) > 0.5
+        k = rigid.shape[1]
+        if in_span.sum() == k and np.all(in_span[:k]):
+            n_rigid = k
+            vec[:, :k] = rigid
+            e = vec[:, k:]
+            e -= rigid @ proj[:, k:]
+            vec[:, k:] = e / np.sqrt(np.einsum("ij,ij->j", e, M @ e))
+    lam[:n_rigid] = 0.0
+    return lam, vec, n_rigid
+
+
+def dense_modes(K, M) -> tuple[np.ndarray, np.ndarray]:
+    """All modes of a small pencil, block by block when it decouples exactly.
+
+    A sparse model whose sparsity graph splits (the planar beam's axial and
+    transverse motions) is solved one block at a time: the modes are then
+    exactly pure, instead of mixing wherever an axial and a bending mode are
+    nearly degenerate, and the solve is cheaper.  Unchecked: callers verify
+    the modes they keep with :func:`verify_modes` (after :func:`split_rigid`).
+    """
+    if sp.issparse(K):
+        from scipy.sparse.csgraph import connected_components
+        pattern = (abs(sp.csr_array(K)) + abs(sp.csr_array(M))) != 0
+        n_blocks, label = connected_components(pattern, directed=False)
+        if n_blocks > 1:
+            n = K.shape[0]
+            lam_all = np.empty(n)
+            vec_all = np.zeros((n, n))
+            col = 0
+            Kd, Md = _dense(K), _dense(M)
+            for b in range(n_blocks):
+                idx = np.flatnonzero(label == b)
+                lam, vec = sla.eigh(Kd[np.ix_(idx, idx)], Md[np.ix_(idx, idx)])
+                lam_all[col:col + idx.size] = lam
+                vec_all[np.ix_(idx, np.arange(col, col + idx.size))] = vec
+                col += idx.size
+            order = np.argsort(lam_all, kind="stable")
+            return lam_all[order], vec_all[:, order]
+    return sla.eigh(_dense(K), _dense(M))
+
+
+def sparse_lowest_modes(K, M, n_modes: int, n_extra: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest ``n_modes + n_extra`` modes of a large sparse pencil: shift-invert Lanczos, then Rayleigh-Ritz.
+
+    ARPACK (scipy's ``eigsh``) in shift-invert mode finds the subspace; a
+    small negative shift (1e-8 of the omega^2 scale) keeps ``K - sigma M``
+    non-singular with rigid modes.  On refined meshes the Lanczos eigenvalues
+    carry round-off growing as h^-4 (0.3 % on the first mode of the 100x
+    refined vehicle), while Rayleigh quotients of the same vectors do not, so
+    the eigenvalues are re-solved on the subspace (``V^T K V``, ``V^T M V``):
+    3e-6 there.  ``n_extra`` more modes are returned for the Sturm shift of
+    :func:`verify_modes` (placed between mode ``n_modes`` and the next).
+    Unchecked: callers verify with :func:`verify_modes`.
+    """
+    Kc = sp.csc_matrix(K)
+    Mc = sp.csc_matrix(M)
+    k = min(n_modes + n_extra, Kc.shape[0] - 1)
+    sigma = -1e-8 * omega2_scale(Kc, Mc)
+    # a fixed starting vector: ARPACK's random one would make the round-off differ run to run
+    v0 = np.random.default_rng(0).standard_normal(Kc.shape[0])
+    try:
+        _, V = spla.eigsh(Kc, k=k, M=Mc, sigma=sigma, which="LM", v0=v0)
+    except (spla.ArpackNoConvergence, spla.ArpackError, RuntimeError) as exc:
+        raise FlexlvError(f"the sparse eigen-solver (ARPACK) failed on {Kc.shape[0]} DoFs: {exc}") from None
+    Kr = V.T @ (Kc @ V)
+    Mr = V.T @ (Mc @ V)
+    lam, Y = sla.eigh(0.5 * (Kr + Kr.T), 0.5 * (Mr + Mr.T))
+    vec = V @ Y
+    vec = vec / np.sqrt(np.einsum("ij,ij->j", vec, Mc @ vec))
+    return lam, vec
