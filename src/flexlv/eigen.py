@@ -11,9 +11,10 @@ the numbers:
   elastic pair, ``eta = sqrt(r^T K^+ r / phi^T K phi)`` with
   ``r = K phi - omega^2 M phi`` is a rigorous bound on the relative distance
   from the computed omega^2 to the nearest exact eigenvalue of the pencil;
-  with the gap to the neighbouring eigenvalues, ``eta^2 / gap`` bounds the
-  error of the Rayleigh quotient (Kato-Temple).  The smaller of the two bounds
-  must stay below :data:`EIGENVALUE_RTOL`.  (The plain 2-norm ratio
+  it must stay below :data:`EIGENVALUE_RTOL`.  (The sharper Kato-Temple
+  bound ``eta^2 / gap`` is not used: it holds in exact arithmetic only, and
+  missed the 1.1e-4 round-off error of the 200x refined FEM, which ``eta``
+  refuses.)  (The plain 2-norm ratio
   ``||r|| / ||K phi||`` is useless on fine meshes: it is dominated by the
   round-off of the product ``K phi`` itself, 0.3 to 1.0 on the 100x refined
   vehicle whose first frequency is right to 3e-6, whereas that round-off sits
@@ -40,11 +41,17 @@ __all__ = ["DENSE_LIMIT", "EIGENVALUE_RTOL", "ORTHOGONALITY_TOL", "EigenCheck", 
 #: Models (and parts) with more coordinates than this use sparse shift-invert
 #: Lanczos for their lowest modes; below it all modes are computed densely.
 DENSE_LIMIT = 1000
-#: Largest accepted relative error bound of a computed elastic omega^2 (a
-#: frequency error of half of it, 1e-5): ten times tighter than the 1e-4 that
-#: flexlv promises on the first elastic frequency, so that the round-off of
-#: the eigen-solution never uses up the budget of the mesh.
-EIGENVALUE_RTOL = 2e-5
+#: Largest accepted energy-norm relative residual ``eta`` of a computed
+#: elastic mode.  ``eta`` bounds the relative error of omega^2 in exact
+#: arithmetic, so the frequency error is about ``eta / 2`` or less: 5e-5, half
+#: the 1e-4 that flexlv promises on the first elastic frequency (issue 11);
+#: the factor 2 covers the round-off of evaluating the bound itself (on the
+#: 150x refined FEM one run gave eta = 2.2e-4 for a true omega^2 error of
+#: 2.3e-4).  Measured eta of the first elastic mode of the refined paper FEM:
+#: 8e-12 (1x), 9e-9 (10x), 6e-7 (30x), 6e-5 (100x, true frequency error
+#: 1.5e-6), 6e-5 (120x, 1.4e-5), 2.2e-4 (150x, 1.2e-4), 2.9e-4 (200x, 6.6e-5),
+#: 3e-3 (300x), 1.2e-2 (500x, 3.5e-4): accepted up to 120x, refused from 150x.
+EIGENVALUE_RTOL = 1e-4
 #: Largest accepted ``max |Phi^T M Phi - I|``.  A loss of orthogonality delta
 #: couples the modal coordinates by delta, so 1e-6 keeps that coupling two
 #: decades below the 1e-4 accuracy flexlv promises; the solvers return
@@ -76,7 +83,7 @@ class EigenCheck:
     residual : ndarray
         Energy-norm relative residual ``eta`` of every mode (0 for rigid modes).
     error_bound : ndarray
-        Bound on the relative error of each omega^2 (min of eta and eta^2/gap).
+        Bound on the relative error of each omega^2 (``eta``).
     sturm_shift : float or None
         The shift sigma ((rad/s)^2) of the Sturm count, None when not counted.
     sturm_count : int or None
@@ -209,24 +216,12 @@ def verify_modes(K, M, lam: np.ndarray, vec: np.ndarray, n_rigid: int, what: str
             f"{what}: the computed modes are not mass-orthonormal (max |Phi^T M Phi - I| = {orth:.1e} > "
             f"{ORTHOGONALITY_TOL:.0e}); the eigen-solution is wrong, refusing it")
     eta = relative_residuals(K, M, lam, vec, n_rigid)
-    # gap of each omega^2 to its computed neighbours (relative), for the Kato-Temple bound
-    bound = eta.copy()
-    if lam.size > n_rigid:
-        el = lam[n_rigid:]
-        nb = np.concatenate([el, [lam_next]]) if lam_next is not None else el
-        gaps = np.full(el.size, np.inf)
-        for j in range(el.size):
-            others = np.delete(nb, j)
-            if others.size:
-                gaps[j] = np.min(np.abs(others - el[j])) / el[j]
-        kt = eta[n_rigid:] ** 2 / np.maximum(gaps - eta[n_rigid:], 1e-300)
-        kt = np.where(gaps > 2 * eta[n_rigid:], kt, np.inf)  # valid only when the gap exceeds the residual
-        bound[n_rigid:] = np.minimum(eta[n_rigid:], kt)
+    bound = eta
     if lam.size and np.any(bound > rtol):
         j = int(np.argmax(bound))
         raise FlexlvError(
             f"{what}: mode {j + 1} (omega^2 = {lam[j]:.6g} (rad/s)^2) has an energy-norm relative residual "
-            f"{eta[j]:.1e}, so its omega^2 may be off by {bound[j]:.1e} > the accepted {rtol:.0e}; "
+            f"{eta[j]:.1e} > the accepted {rtol:.0e}, so its frequency may be off by {eta[j] / 2:.1e}; "
             f"the eigen-solution is not accurate enough (round-off of a too fine mesh?), refusing it")
     shift = count = None
     if sturm and lam_next is not None and lam.size:

@@ -18,7 +18,7 @@ from ..fem.component import BeamComponent
 from ..model import StructuralModel
 
 __all__ = ["ReducedModel", "resolve_retained", "ComponentModes", "component_free_modes", "retained_free_modes",
-           "fixed_interface_modes", "residual_flexibility", "METHODS", "RIGID_TOL_PART"]
+           "fixed_interface_modes", "residual_flexibility", "elastic_flexibility", "METHODS", "RIGID_TOL_PART"]
 
 #: Method names accepted by :func:`flexlv.reduce` and ``flexlv modes --method``.
 METHODS = ("free-interface", "fixed-interface", "double-compatible")
@@ -188,7 +188,29 @@ def residual_flexibility(comp: BeamComponent, modes: ComponentModes, dof_idx: np
             return np.zeros((comp.n_dofs, dof_idx.size))
         Phi_d = modes.deleted_shapes
         return Phi_d @ (Phi_d[dof_idx, :].T / modes.deleted_lam[:, None])
-    # inertia relief: load minus its rigid-body part, solve with one node clamped
+    x, _ = elastic_flexibility(comp, modes, dof_idx)
+    Phi_e = modes.shapes[:, 3:]
+    lam_e = modes.lam[3:]
+    return x - Phi_e @ (Phi_e[dof_idx, :].T / lam_e[:, None])
+
+
+def elastic_flexibility(comp: BeamComponent, modes: ComponentModes,
+                        dof_idx: np.ndarray) -> tuple[np.ndarray, float]:
+    """Total elastic flexibility of a free part at the given DoFs (inertia relief), with its round-off.
+
+    The load is a unit force at each DoF minus its rigid-body part; the part
+    is held statically determinately at node 0 and the rigid part of the
+    displacement removed.  One step of iterative refinement measures the
+    solve's error: on fine meshes (condition ~ (L/h)^4) it decides whether the
+    small residual flexibility left after subtracting the retained modes is
+    still above round-off.
+
+    Returns
+    -------
+    x : ndarray, shape (n_dofs, len(dof_idx))
+    error : float
+        Estimated max abs error of ``x[dof_idx]`` (m/N).
+    """
     n = comp.n_dofs
     F = np.zeros((n, dof_idx.size))
     F[dof_idx, np.arange(dof_idx.size)] = 1.0
@@ -196,12 +218,14 @@ def residual_flexibility(comp: BeamComponent, modes: ComponentModes, dof_idx: np
     PF = F - comp.M @ (Phi_r @ (Phi_r.T @ F))
     free = np.arange(3, n)  # clamp node 0 (w, u, theta): statically determinate
     Kff = sp.csc_matrix(comp.K[free][:, free])
+    lu = spla.splu(Kff)
     x = np.zeros_like(F)
-    x[free] = spla.splu(Kff).solve(PF[free])
+    x[free] = lu.solve(PF[free])
+    dx = np.zeros_like(F)
+    dx[free] = lu.solve(PF[free] - Kff @ x[free])
     x -= Phi_r @ (Phi_r.T @ (comp.M @ x))
-    Phi_e = modes.shapes[:, 3:]
-    lam_e = modes.lam[3:]
-    return x - Phi_e @ (Phi_e[dof_idx, :].T / lam_e[:, None])
+    dx -= Phi_r @ (Phi_r.T @ (comp.M @ dx))
+    return x, float(np.abs(dx[dof_idx]).max())
 
 
 def fixed_interface_modes(comp: BeamComponent, boundary: np.ndarray, request) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

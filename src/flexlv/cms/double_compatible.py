@@ -23,24 +23,70 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as sla
 
+from ..eigen import DENSE_LIMIT
 from ..errors import FlexlvError
 from ..fem.assembly import PartsFE
-from ..eigen import DENSE_LIMIT
-from .common import component_free_modes, residual_flexibility, retained_free_modes
+from ..threads import limit_blas_threads
+from .common import component_free_modes, elastic_flexibility, residual_flexibility, retained_free_modes
 from .synthesis import block_modes, project
 
 __all__ = ["double_compatible", "largest_admissible_retained"]
 
 #: Smallest admissible reciprocal condition number of B_i Psi_id.
 SINGULAR_RCOND = 1e-12
+#: On the static (large-part) route the smallest eigenvalue of B_i Psi_id must
+#: exceed this many times its measured round-off (its asymmetry), else it
+#: cannot be told from zero; and a refused B Psi_d whose largest eigenvalue is
+#: below this many times the static solve's error estimate is reported as lost
+#: in round-off (fine meshes) rather than as structurally singular.
+ROUNDOFF_MARGIN = 10.0
+
+
+def _spectrum(BPsi: np.ndarray) -> tuple[float, float]:
+    """Smallest and largest eigenvalue of the symmetric part of B Psi_d (m/N)."""
+    ev = np.linalg.eigvalsh(0.5 * (BPsi + BPsi.T))
+    return float(ev[0]), float(ev[-1])
 
 
 def _rcond(BPsi: np.ndarray) -> float:
-    ev = np.linalg.eigvalsh(0.5 * (BPsi + BPsi.T))
-    return float(ev[0] / ev[-1]) if ev[-1] > 0 else 0.0
+    lo, hi = _spectrum(BPsi)
+    return lo / hi if hi > 0 else 0.0
 
 
-def largest_admissible_retained(parts: PartsFE) -> dict[str, int]:
+def _admissible(BPsi: np.ndarray, noise: float = 0.0) -> bool:
+    """B Psi_d is positive definite, reciprocal condition above SINGULAR_RCOND, smallest eigenvalue above noise.
+
+    ``noise``: the static route's round-off, measured by the asymmetry
+    ``max |B Psi_d - (B Psi_d)^T|`` (zero in exact arithmetic, by reciprocity);
+    an eigenvalue within ROUNDOFF_MARGIN of it cannot be told from zero.
+    """
+    lo, hi = _spectrum(BPsi)
+    return hi > 0 and lo > SINGULAR_RCOND * hi and lo > ROUNDOFF_MARGIN * noise
+
+
+def _asymmetry(BPsi: np.ndarray) -> float:
+    return float(np.abs(BPsi - BPsi.T).max())
+
+
+def _largest_admissible_static(lam: np.ndarray, phi_J: np.ndarray, x_J: np.ndarray, n_rigid: int) -> int:
+    """Largest count k <= len(lam) of the given retained modes for which the static-route B Psi_d is admissible.
+
+    Deleting a retained mode adds its flexibility back: ``B Psi_d(k) = x_J - sum_{n_rigid <= j < k}
+    phi_j phi_j^T / lam_j``, the same numbers :func:`residual_flexibility` forms for k kept modes.
+    0 when even the rigid modes alone leave it inadmissible.
+    """
+    noise = _asymmetry(x_J)
+    G = x_J - (phi_J[:, n_rigid:] / lam[n_rigid:]) @ phi_J[:, n_rigid:].T
+    for k in range(lam.size, n_rigid - 1, -1):
+        if _admissible(G, noise):
+            return k
+        if k > n_rigid:
+            G = G + np.outer(phi_J[:, k - 1], phi_J[:, k - 1]) / lam[k - 1]
+    return 0
+
+
+@limit_blas_threads
+def largest_admissible_retained(parts: PartsFE, only: str | None = None) -> dict[str, int]:
     """Largest retained-mode count per part for which B Psi_d is non-singular.
 
     Keeping more modes deletes fewer, and B Psi_d at the interface DoFs only
@@ -49,14 +95,23 @@ def largest_admissible_retained(parts: PartsFE) -> dict[str, int]:
     the deleted modes must include at least as many bending modes as the
     interface has transverse DoFs and as many axial modes as it has axial
     DoFs, which is why the limit is usually well below ``n_dofs - n_interface``.
-    Parts without joints have no limit (all their modes).
+    Parts without joints have no limit (all their modes).  Dense parts only
+    (at most ``DENSE_LIMIT`` DoFs: every mode is computed); for a large part
+    the limit below a requested count comes with the refusal of
+    :func:`double_compatible`.  ``only``: compute for that part alone.
     """
     out = {}
     for i, comp in enumerate(parts.components):
+        if only is not None and comp.part.name != only:
+            continue
         J = parts.interface_dofs(i)
         if J.size == 0:
             out[comp.part.name] = comp.n_dofs
             continue
+        if comp.n_dofs > DENSE_LIMIT:
+            raise FlexlvError(f"largest_admissible_retained needs every mode of part {comp.part.name!r}, which "
+                              f"has {comp.n_dofs} DoFs (more than {DENSE_LIMIT}); ask reduce() for a count "
+                              f"and read the limit in its message")
         modes = component_free_modes(comp, comp.n_dofs)  # all modes (dense route)
         lam, phi = modes.lam, modes.shapes[J, :]
         G = np.zeros((J.size, J.size))
@@ -64,7 +119,7 @@ def largest_admissible_retained(parts: PartsFE) -> dict[str, int]:
         # add deleted modes from the top of the spectrum down
         for k in range(comp.n_dofs - 1, modes.n_rigid - 1, -1):
             G += np.outer(phi[:, k], phi[:, k]) / lam[k]
-            if _rcond(G) > SINGULAR_RCOND:
+            if _admissible(G):
                 best = k
                 break
         out[comp.part.name] = best
@@ -96,22 +151,41 @@ def double_compatible(parts: PartsFE, retained: dict):
         n_kept = modes.lam.size
         if J.size:
             n_deleted = comp.n_dofs - n_kept
-            max_keep = comp.n_dofs - J.size
             if n_deleted < J.size:
+                if comp.n_dofs <= DENSE_LIMIT:
+                    limit = f"keep at most {largest_admissible_retained(parts, name)[name]} modes of this part"
+                else:
+                    limit = (f"keep fewer than {comp.n_dofs - J.size + 1} modes of this part (an upper bound: "
+                             f"the residual flexibility check sets the exact limit)")
                 raise FlexlvError(
                     f"part {name!r}: keeping {n_kept} of {comp.n_dofs} modes leaves {n_deleted} deleted modes "
-                    f"for {J.size} interface DoFs, so the residual flexibility B Psi_d is singular; "
-                    f"keep at most {max_keep} modes of this part"
+                    f"for {J.size} interface DoFs, so the residual flexibility B Psi_d is singular; {limit}"
                 )
             G = residual_flexibility(comp, modes, J)
-            rc = _rcond(G[J, :])
-            if rc <= SINGULAR_RCOND:
-                if comp.n_dofs <= DENSE_LIMIT:
-                    max_keep = largest_admissible_retained(parts)[name]
+            error = noise = 0.0
+            if modes.deleted_lam is None:  # static route: G is a difference, mind its round-off
+                x, error = elastic_flexibility(comp, modes, J)
+                noise = _asymmetry(x[J, :])
+            if not _admissible(G[J, :], noise):
+                lo, hi = _spectrum(G[J, :])
+                if modes.deleted_lam is not None:
+                    max_keep = largest_admissible_retained(parts, name)[name]
+                else:
+                    max_keep = _largest_admissible_static(modes.lam, modes.shapes[J, :], x[J, :], modes.n_rigid)
+                if error > 0 and hi <= ROUNDOFF_MARGIN * error:
+                    why = (f"is lost in round-off (eigenvalues {lo:.2e} to {hi:.2e} m/N against an estimated "
+                           f"error {error:.1e} m/N of the static solve on this mesh)")
+                else:
+                    why = (f"is singular (reciprocal condition {max(lo, 0.0) / hi if hi > 0 else 0.0:.1e}, "
+                           f"eigenvalues {lo:.2e} to {hi:.2e} m/N): the deleted modes must move every interface DoF")
+                if max_keep >= 3:
+                    fix = f"keep at most {max_keep} modes of this part"
+                else:
+                    fix = ("no retained count works for this part on this mesh; use a coarser mesh "
+                           "(smaller --refine or n_elements) or another method")
                 raise FlexlvError(
                     f"part {name!r}: keeping {n_kept} modes makes the residual flexibility B Psi_d at its "
-                    f"{J.size} interface DoFs singular (reciprocal condition {rc:.1e}): the deleted modes "
-                    f"must move every interface DoF; keep at most {max_keep} modes of this part"
+                    f"{J.size} interface DoFs inadmissible: it {why}; {fix}"
                 )
             sl = parts.part_slice(i)
             cols = sl.start + J

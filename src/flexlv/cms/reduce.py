@@ -6,6 +6,8 @@ from typing import Mapping
 
 from ..errors import FlexlvError
 from ..fem.assembly import PartsFE, fem_model
+from ..limits import check_mesh
+from ..threads import blas_threads
 from ..vehicle import Vehicle
 from .common import METHODS, resolve_retained
 from .double_compatible import double_compatible
@@ -31,7 +33,8 @@ def reduce(vehicle: Vehicle, method: str = "double-compatible",
     Parameters
     ----------
     vehicle : Vehicle
-    method : {"free-interface", "fixed-interface", "double-compatible"}
+    method : {"fem", "free-interface", "fixed-interface", "double-compatible"}
+        ``"fem"`` returns the assembled FE model (as :func:`build_model`).
     keep : int or dict, optional
         Modes kept per part: one count for every part, or ``{part: count}``
         (parts not named keep their file default).  Default: each part's
@@ -43,7 +46,7 @@ def reduce(vehicle: Vehicle, method: str = "double-compatible",
 
     Returns
     -------
-    ReducedModel
+    ReducedModel (StructuralModel for ``"fem"``)
         Sizes for the paper's defaults: double-compatible 76 (the retained
         modes), free-interface 68 (76 minus 8 interface constraints),
         fixed-interface 80 (76 fixed-interface modes plus 4 interface DoFs).
@@ -55,13 +58,17 @@ def reduce(vehicle: Vehicle, method: str = "double-compatible",
     >>> dc.n_dofs, dc.retained_modes
     (76, {'booster1': 10, 'core': 56, 'booster3': 10})
     """
-    if method not in _BUILDERS:
-        raise FlexlvError(f"unknown reduction method {method!r}; use one of {', '.join(METHODS)}")
+    if method != "fem" and method not in _BUILDERS:
+        raise FlexlvError(f"unknown reduction method {method!r}; use one of {', '.join(ALL_METHODS)}")
     if not isinstance(vehicle, Vehicle):
         raise FlexlvError(f"reduce() takes a Vehicle, got {type(vehicle).__name__}")
+    if method == "fem":
+        return build_model(vehicle, "fem", keep=keep, cutoff_hz=cutoff_hz)
+    check_mesh(vehicle)
     parts = PartsFE(vehicle)
     retained = resolve_retained(parts, keep, cutoff_hz)
-    return _BUILDERS[method](parts, retained)
+    with blas_threads():
+        return _BUILDERS[method](parts, retained)
 
 
 def build_model(vehicle: Vehicle, method: str, keep=None, cutoff_hz=None):
@@ -69,6 +76,9 @@ def build_model(vehicle: Vehicle, method: str, keep=None, cutoff_hz=None):
     if method == "fem":
         if keep is not None or cutoff_hz is not None:
             raise FlexlvError("retained modes (keep / cutoff_hz) apply to the reduction methods, not to fem")
+        if not isinstance(vehicle, Vehicle):
+            raise FlexlvError(f"build_model() takes a Vehicle, got {type(vehicle).__name__}")
+        check_mesh(vehicle)
         return fem_model(vehicle)
     if method not in ALL_METHODS:
         raise FlexlvError(f"unknown method {method!r}; use one of {', '.join(ALL_METHODS)}")
