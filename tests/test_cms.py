@@ -201,4 +201,38 @@ type = "{kind}"
         f = r.frequencies(20)
         assert np.all(f[3:] >= f0[3:] * (1 - 1e-9))
         if method == "double-compatible":
-            assert np.abs(f[3:] / f0[3:] - 1).max() < 1e-3
+            # observed 2.5e-6 (the synthesis error of the pods' 8 modes); ~10x margin
+            assert np.abs(f[3:] / f0[3:] - 1).max() < 2.5e-5
+
+
+def _limit_of(vehicle, keep):
+    with pytest.raises(FlexlvError) as exc:
+        reduce(vehicle, "double-compatible", keep=keep)
+    msg = str(exc.value)
+    m = __import__("re").search(r"keep at most (\d+) modes", msg)
+    assert m, msg
+    return int(m.group(1)), msg
+
+
+@pytest.mark.parametrize("part,ask", [("core", 150), ("core", 166), ("booster1", 40)])
+def test_double_compatible_limit_message_keeps_its_word(vehicle, part, ask):
+    """The count the refusal names is admissible, one more is refused, and the message is coherent."""
+    limit, msg = _limit_of(vehicle, {part: ask})
+    assert "reciprocal condition -" not in msg  # a condition number is never negative
+    reduce(vehicle, "double-compatible", keep={part: limit})
+    again, _ = _limit_of(vehicle, {part: limit + 1})
+    assert again == limit
+
+
+def test_double_compatible_limit_on_the_static_route(vehicle, monkeypatch):
+    """Forced onto the large-part route (Lanczos modes, static residual flexibility), the limit is the dense one."""
+    import importlib
+    common = importlib.import_module("flexlv.cms.common")
+    dc = importlib.import_module("flexlv.cms.double_compatible")  # the module (the package re-exports the function)
+    monkeypatch.setattr(common, "DENSE_LIMIT", 100)
+    monkeypatch.setattr(dc, "DENSE_LIMIT", 100)
+    limit, msg = _limit_of(vehicle, {"core": 150})
+    assert limit == 114  # the dense route's limit (test above), reached by a second computation
+    assert "reciprocal condition -" not in msg
+    reduce(vehicle, "double-compatible", keep={"core": limit})
+    assert _limit_of(vehicle, {"core": limit + 1})[0] == limit

@@ -97,18 +97,20 @@ class EigenCheck:
     sturm_count: int | None
 
 
-def _factor(K, M, sigma: float):
-    """A solve with ``K - sigma M`` (sparse LU or dense Cholesky/LU)."""
-    if sp.issparse(K) or sp.issparse(M):
-        lu = spla.splu(sp.csc_matrix(K - sigma * M))
-        return lu.solve
-    A = _dense(K) - sigma * _dense(M)
+def _solver(A):
+    """A solve with the symmetric matrix ``A`` (sparse LU or dense Cholesky/LU); FlexlvError when singular."""
     try:
-        c = sla.cho_factor(A)
-        return lambda b: sla.cho_solve(c, b)
-    except np.linalg.LinAlgError:
-        lu = sla.lu_factor(A)
-        return lambda b: sla.lu_solve(lu, b)
+        if sp.issparse(A):
+            return spla.splu(sp.csc_matrix(A)).solve
+        try:
+            c = sla.cho_factor(A)
+            return lambda b: sla.cho_solve(c, b)
+        except np.linalg.LinAlgError:
+            lu = sla.lu_factor(A, check_finite=True)
+            return lambda b: sla.lu_solve(lu, b)
+    except (RuntimeError, np.linalg.LinAlgError, ValueError) as exc:
+        raise FlexlvError(f"the residual check cannot factor the stiffness matrix ({exc}): it is singular "
+                          f"beyond its rigid modes") from None
 
 
 def relative_residuals(K, M, lam: np.ndarray, vec: np.ndarray, n_rigid: int = 0) -> np.ndarray:
@@ -116,11 +118,12 @@ def relative_residuals(K, M, lam: np.ndarray, vec: np.ndarray, n_rigid: int = 0)
 
     With ``r = K phi - lam M phi`` and ``phi`` M-orthogonal to the rigid modes,
     ``eta`` bounds ``min_k |1 - lam / lam_k|`` over the exact eigenvalues
-    ``lam_k`` (a weighted mean of their squares equals ``eta^2``).  ``K^+`` is
-    applied as ``(K - sigma M)^-1`` with ``sigma = -0.01 lam_min`` (far enough
-    from the rigid modes' zero for a safe factorisation), and the result scaled
-    by ``1 + |sigma| / lam_min``, which undoes the under-weighting.  Rigid modes (the first ``n_rigid``) get 0;
-    they are checked by :func:`split_rigid`.
+    ``lam_k`` (a weighted mean of their squares equals ``eta^2``).  ``K^+ r``
+    is computed without a shift (which fine meshes would lose in round-off):
+    ``r`` is made exactly free of the rigid modes' loads, and ``K`` is held
+    at ``n_rigid`` DoFs chosen by pivoted QR of the rigid shapes (a
+    statically determinate support), so that ``r^T K_ff^-1 r_f = r^T K^+ r``.
+    Rigid modes (the first ``n_rigid``) get 0; :func:`split_rigid` checks them.
     """
     eta = np.zeros(lam.size)
     el = np.arange(n_rigid, lam.size)
@@ -129,22 +132,21 @@ def relative_residuals(K, M, lam: np.ndarray, vec: np.ndarray, n_rigid: int = 0)
     X = vec[:, el]
     KX = K @ X
     R = KX - (M @ X) * lam[el]
+    n = K.shape[0]
     if n_rigid:
-        # r is M^-1-orthogonal to the rigid modes in exact arithmetic; drop the round-off
-        # there, which (K - sigma M)^-1 would amplify by 1/|sigma|
         Pr = vec[:, :n_rigid]
-        R = R - M @ (Pr @ (Pr.T @ R))
-    lam_pos = lam[el][lam[el] > 0]
-    lam_min = lam_pos.min() if lam_pos.size else 1.0
-    sigma = -1e-2 * lam_min
-    solve = _factor(K, M, sigma)
-    KpR = solve(R)
-    # r^T K^+ r <= (1 + |sigma| / lam_min) r^T (K - sigma M)^-1 r: the factor keeps eta an upper bound
-    num = (1 + abs(sigma) / lam_min) * np.einsum("ij,ij->j", R, KpR)
+        R = R - M @ (Pr @ (Pr.T @ R))  # r is free of rigid-mode loads: drop the round-off there
+        _, _, piv = sla.qr(Pr.T, pivoting=True, mode="economic")
+        held = np.sort(piv[:n_rigid])
+        free = np.setdiff1d(np.arange(n), held)
+        Kff = K[free][:, free] if sp.issparse(K) else np.asarray(K)[np.ix_(free, free)]
+        num = np.einsum("ij,ij->j", R[free], _solver(Kff)(R[free]))
+    else:
+        num = np.einsum("ij,ij->j", R, _solver(K)(R))
     den = np.einsum("ij,ij->j", X, KX)
     with np.errstate(divide="ignore", invalid="ignore"):
-        eta[el] = np.sqrt(np.abs(num) / np.where(den > 0, den, np.nan))
-    eta[el] = np.where(np.isfinite(eta[el]), eta[el], np.inf)
+        e = np.sqrt(np.abs(num) / np.where(den > 0, den, np.nan))
+    eta[el] = np.where(np.isfinite(e), e, np.inf)
     return eta
 
 
@@ -159,8 +161,12 @@ def sturm_count(K, M, sigma: float) -> int:
     """
     if sp.issparse(K) or sp.issparse(M):
         A = sp.csc_matrix(K - sigma * M)
-        lu = spla.splu(A, permc_spec="NATURAL", diag_pivot_thresh=0.0,
-                       options=dict(SymmetricMode=True))
+        try:
+            lu = spla.splu(A, permc_spec="NATURAL", diag_pivot_thresh=0.0,
+                           options=dict(SymmetricMode=True))
+        except RuntimeError as exc:
+            raise FlexlvError(f"Sturm count: K - sigma M at sigma = {sigma:.6g} (rad/s)^2 cannot be factored "
+                              f"without pivoting ({exc})") from None
         n = A.shape[0]
         if not (np.array_equal(lu.perm_r, np.arange(n)) and np.array_equal(lu.perm_c, np.arange(n))):
             raise FlexlvError("Sturm count: the LU of K - sigma M pivoted, so its pivots do not give the inertia")
