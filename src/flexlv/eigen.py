@@ -41,16 +41,23 @@ __all__ = ["DENSE_LIMIT", "EIGENVALUE_RTOL", "ORTHOGONALITY_TOL", "EigenCheck", 
 #: Models (and parts) with more coordinates than this use sparse shift-invert
 #: Lanczos for their lowest modes; below it all modes are computed densely.
 DENSE_LIMIT = 1000
+#: Fewest modes the Lanczos solver computes, however few are asked for: a
+#: larger Ritz space gives the lowest modes a smaller residual on fine meshes
+#: (100x refined FEM, first elastic mode: eta 1.5e-4 with 6 modes, 6e-5 with
+#: 14, 1.7e-5 with 20), for little more time (0.23 s -> 0.35 s there).
+MIN_LANCZOS_MODES = 20
 #: Largest accepted energy-norm relative residual ``eta`` of a computed
 #: elastic mode.  ``eta`` bounds the relative error of omega^2 in exact
 #: arithmetic, so the frequency error is about ``eta / 2`` or less: 5e-5, half
 #: the 1e-4 that flexlv promises on the first elastic frequency (issue 11);
-#: the factor 2 covers the round-off of evaluating the bound itself (on the
-#: 150x refined FEM one run gave eta = 2.2e-4 for a true omega^2 error of
-#: 2.3e-4).  Measured eta of the first elastic mode of the refined paper FEM:
-#: 8e-12 (1x), 9e-9 (10x), 6e-7 (30x), 6e-5 (100x, true frequency error
-#: 1.5e-6), 6e-5 (120x, 1.4e-5), 2.2e-4 (150x, 1.2e-4), 2.9e-4 (200x, 6.6e-5),
-#: 3e-3 (300x), 1.2e-2 (500x, 3.5e-4): accepted up to 120x, refused from 150x.
+#: the factor 2 covers the round-off of evaluating the bound itself (it
+#: held to within 12 % at every measured level, e.g. 500x refined FEM: eta
+#: 5.2e-3 for a true omega^2 error of 5.8e-3).  Measured eta of the first
+#: elastic mode of the refined paper FEM (20 Lanczos modes; true frequency
+#: error in brackets): 8e-12 (1x, 3e-8 discretisation), 9e-9 (10x, 8e-10),
+#: 1.8e-7 (30x, 2e-8), 1.7e-5 (100x, 3.6e-6), 3.1e-5 (120x, 3.3e-6),
+#: 3.2e-4 (150x, 1.3e-4), 1.4e-4 (200x, 5.8e-5), 1.1e-3 (300x, 1.7e-4),
+#: 5.2e-3 (500x, 2.9e-3): accepted up to 120x, refused from 150x.
 EIGENVALUE_RTOL = 1e-4
 #: Largest accepted ``max |Phi^T M Phi - I|``.  A loss of orthogonality delta
 #: couples the modal coordinates by delta, so 1e-6 keeps that coupling two
@@ -315,13 +322,14 @@ def sparse_lowest_modes(K, M, n_modes: int, n_extra: int = 0) -> tuple[np.ndarra
     carry round-off growing as h^-4 (0.3 % on the first mode of the 100x
     refined vehicle), while Rayleigh quotients of the same vectors do not, so
     the eigenvalues are re-solved on the subspace (``V^T K V``, ``V^T M V``):
-    3e-6 there.  ``n_extra`` more modes are returned for the Sturm shift of
+    3e-6 there.  At least :data:`MIN_LANCZOS_MODES` are computed.  ``n_extra`` more modes are returned for the Sturm shift of
     :func:`verify_modes` (placed between mode ``n_modes`` and the next).
     Unchecked: callers verify with :func:`verify_modes`.
     """
     Kc = sp.csc_matrix(K)
     Mc = sp.csc_matrix(M)
-    k = min(n_modes + n_extra, Kc.shape[0] - 1)
+    n_out = min(n_modes + n_extra, Kc.shape[0] - 1)
+    k = min(max(n_out, MIN_LANCZOS_MODES), Kc.shape[0] - 1)
     sigma = -1e-8 * omega2_scale(Kc, Mc)
     # a fixed starting vector: ARPACK's random one would make the round-off differ run to run
     v0 = np.random.default_rng(0).standard_normal(Kc.shape[0])
@@ -332,6 +340,6 @@ def sparse_lowest_modes(K, M, n_modes: int, n_extra: int = 0) -> tuple[np.ndarra
     Kr = V.T @ (Kc @ V)
     Mr = V.T @ (Mc @ V)
     lam, Y = sla.eigh(0.5 * (Kr + Kr.T), 0.5 * (Mr + Mr.T))
-    vec = V @ Y
+    vec = V[:, :] @ Y[:, :n_out]
     vec = vec / np.sqrt(np.einsum("ij,ij->j", vec, Mc @ vec))
-    return lam, vec
+    return lam[:n_out], vec

@@ -31,11 +31,12 @@ from .errors import FlexlvError
 __all__ = ["MeshEstimate", "mesh_estimate", "check_mesh", "available_memory_bytes", "C_ROUNDOFF",
            "MEMORY_SAFETY", "BYTES_PER_DOF"]
 
-#: eta / (eps * kappa) measured on the refined paper FEM (first elastic mode):
-#: 4.5e-3 (10x), 3.7e-3 (30x), 3.3e-3 (100x), 1.4e-3 (120x), 2.2e-3 (150x),
-#: 9.3e-4 (200x), 1.9e-3 (300x), 9.5e-4 (500x); near the limit (30x-150x)
-#: the largest, rounded up, so that the estimate errs on the side of refusing
-#: (it accepts the paper vehicle up to about --refine 106).
+#: eta / (eps * kappa) measured on the refined paper FEM (first elastic mode,
+#: 20 Lanczos modes): 4.5e-3 (10x), 1.2e-3 (30x), 8.5e-4 (100x), 7.6e-4
+#: (120x), 3.3e-3 (150x), 4.5e-4 (200x), 7.3e-4 (300x), 4.3e-4 (500x).  The
+#: largest near the limit (150x), rounded up, so that the estimate errs on the
+#: side of refusing: it accepts the paper vehicle up to about --refine 106
+#: (100x: true error 3.6e-6), and refuses from there (150x: 1.3e-4 measured).
 C_ROUNDOFF = 4e-3
 #: Refuse when the estimated peak memory exceeds this fraction of the memory
 #: available now (the rest: the OS, other processes, the estimate's own error).
@@ -48,6 +49,10 @@ MEMORY_SAFETY = 0.5
 #: with the Lanczos basis of 8 (2 n_modes + 9) B/DoF added, this constant
 #: covers both.
 BYTES_PER_DOF = 2500
+
+
+def _size(n_bytes: float) -> str:
+    return f"{n_bytes / 2**30:.1f} GiB" if n_bytes >= 2**30 else f"{n_bytes / 2**20:.0f} MiB"
 
 
 def _segments(part):
@@ -160,8 +165,8 @@ def check_mesh(vehicle, n_modes: int = 60) -> MeshEstimate:
     if est.memory_bytes > MEMORY_SAFETY * est.available_bytes:
         raise FlexlvError(
             f"mesh of {name!r} too large for this machine: {est.n_elements} elements, {est.n_dofs} DoFs need "
-            f"about {est.memory_bytes / 2**30:.1f} GiB (assembly, factorisation and Lanczos vectors), but only "
-            f"{est.available_bytes / 2**30:.1f} GiB is available (limit {MEMORY_SAFETY:g} of it); "
+            f"about {_size(est.memory_bytes)} (assembly, factorisation and Lanczos vectors), but only "
+            f"{_size(est.available_bytes)} is available (limit {MEMORY_SAFETY:g} of it); "
             f"use fewer elements (n_elements, or a smaller --refine)")
     if est.predicted_residual > EIGENVALUE_RTOL:
         # elements scale the kappa by (h_old / h_new)^4: the largest refinement that passes
