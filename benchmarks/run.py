@@ -5,6 +5,7 @@ Run from the repository root after installing flexlv::
     python benchmarks/run.py            # everything (about a minute on 2 cores)
     python benchmarks/run.py --quick    # skips the 100x refined model
     python benchmarks/run.py --format json
+    python benchmarks/run.py --accuracy # first elastic mode vs --refine: error, residual, estimate
 
 Every case runs both codes on the same plant and inputs in the same process,
 reports the best of ``--repeat`` runs for each, their ratio and the largest
@@ -135,6 +136,49 @@ print(json.dumps(dict(factor=fac, part_dofs=sum(p.n_dofs for p in v.parts), fem_
 """
 
 
+ACCURACY_SCRIPT = r"""
+import json, sys, time
+import numpy as np
+import flexlv
+from flexlv import eigen
+from flexlv.limits import mesh_estimate
+v0 = flexlv.paper_vehicle()
+fac = int(sys.argv[1])
+f = [flexlv.fem_model(v0.refined(k)).frequencies(4)[3] for k in (1, 2)]
+ref = f[1] + (f[1] - f[0]) / 15  # Richardson (h^4) from two meshes far from round-off
+v = v0.refined(fac)
+est = mesh_estimate(v, 13)
+t0 = time.perf_counter()
+fem = flexlv.fem_model(v)
+K, M = fem.K, fem.M
+if fem.n_dofs <= eigen.DENSE_LIMIT:
+    lam, vec = eigen.dense_modes(K, M)
+    lam, vec = lam[:14], vec[:, :14]
+else:
+    lam, vec = eigen.sparse_lowest_modes(K, M, 13, 1)
+lam, vec, nr = eigen.split_rigid(lam, vec, M, fem.rigid_body_modes(), 1e-12 * eigen.omega2_scale(K, M))
+eta = eigen.relative_residuals(K, M, lam[:13], vec[:, :13], nr)
+f1 = float(np.sqrt(lam[3]) / (2 * np.pi))
+try:
+    flexlv.limits.check_mesh(v)
+    accepted = True
+except flexlv.FlexlvError:
+    accepted = False
+print(json.dumps(dict(factor=fac, fem_dofs=fem.n_dofs, f1_hz=f1, converged_hz=float(ref), rel_error=f1 / ref - 1,
+                      eta=float(eta[3]), predicted_eta=est.predicted_residual, check_mesh_accepts=accepted,
+                      solve_s=time.perf_counter() - t0)))
+"""
+
+
+def case_accuracy(factors):
+    rows = []
+    for fac in factors:
+        r = subprocess.run([sys.executable, "-c", ACCURACY_SCRIPT, str(fac)], capture_output=True, text=True,
+                           check=True)
+        rows.append(json.loads(r.stdout))
+    return rows
+
+
 def case_refinement(factors):
     rows = []
     for fac in factors:
@@ -148,7 +192,23 @@ def main(argv=None) -> int:
     p.add_argument("--quick", action="store_true", help="skip the 100x refined model")
     p.add_argument("--repeat", type=int, default=3, help="runs of each flexlv case (best kept; default 3)")
     p.add_argument("--format", choices=("table", "json"), default="table")
+    p.add_argument("--accuracy", action="store_true",
+                   help="only the accuracy table of the first elastic mode under --refine (1x to 500x)")
     args = p.parse_args(argv)
+    if args.accuracy:
+        acc = case_accuracy((1, 10, 30, 100, 120, 150, 200, 300, 500))
+        if args.format == "json":
+            print(json.dumps(acc, indent=2))
+            return 0
+        from flexlv.tables import format_table
+        print(format_table(["refine", "FEM DoFs", "f1 (Hz)", "converged (Hz)", "rel. error", "residual eta",
+                            "predicted eta", "check_mesh", "solve (s)"],
+                           [[r["factor"], r["fem_dofs"], f"{r['f1_hz']:.9f}", f"{r['converged_hz']:.9f}", r["rel_error"], r["eta"],
+                             r["predicted_eta"], "accepts" if r["check_mesh_accepts"] else "refuses", r["solve_s"]]
+                            for r in acc], digits=3))
+        print("\nThe modes are computed unchecked here (so that refused levels show their numbers too); "
+              "flexlv itself refuses eta > 1e-4 (flexlv.eigen.EIGENVALUE_RTOL).")
+        return 0
     cases = []
     steps = [("FEM", lambda: case_fem(args.repeat)), ("reductions", lambda: case_reductions(args.repeat)),
              ("time response, FEM", lambda: case_time("fem", args.repeat)),
