@@ -90,7 +90,7 @@ def test_double_compatible_converges_to_round_off_at_its_largest_set(vehicle, fe
 def test_general_synthesis_equals_the_papers_explicit_equations(vehicle, reduced):
     """Eqs. (18)-(25) written out for the three-body case of the paper."""
     parts = PartsFE(vehicle)
-    Phi, Psi, B, Bstar_F = [], [], [], []
+    Phi, Psi, B = [], [], []
     Bp, _ = parts.engine_loads()
     for i, comp in enumerate(parts.components):
         modes = component_free_modes(comp, comp.part.retained_modes)
