@@ -36,7 +36,7 @@ import scipy.sparse.linalg as spla
 from .errors import FlexlvError
 
 __all__ = ["DENSE_LIMIT", "EIGENVALUE_RTOL", "ORTHOGONALITY_TOL", "EigenCheck", "omega2_scale", "split_rigid",
-           "dense_modes", "sparse_lowest_modes", "relative_residuals", "sturm_count", "verify_modes"]
+           "dense_modes", "sparse_lowest_modes", "fix_signs", "relative_residuals", "sturm_count", "verify_modes"]
 
 #: Models (and parts) with more coordinates than this use sparse shift-invert
 #: Lanczos for their lowest modes; below it all modes are computed densely.
@@ -283,6 +283,19 @@ def split_rigid(lam: np.ndarray, vec: np.ndarray, M, rigid: np.ndarray | None,
     return lam, vec, n_rigid
 
 
+def fix_signs(vec: np.ndarray) -> np.ndarray:
+    """Mode shapes with a deterministic sign: each column's largest-magnitude entry positive.
+
+    LAPACK's and ARPACK's signs depend on the BLAS thread count; fixing them
+    makes every model built from component modes identical whatever the threads.
+    """
+    if vec.size == 0:
+        return vec
+    idx = np.argmax(np.abs(vec), axis=0)
+    s = np.sign(vec[idx, np.arange(vec.shape[1])])
+    return vec * np.where(s == 0, 1.0, s)
+
+
 def dense_modes(K, M) -> tuple[np.ndarray, np.ndarray]:
     """All modes of a small pencil, block by block when it decouples exactly.
 
@@ -309,8 +322,9 @@ def dense_modes(K, M) -> tuple[np.ndarray, np.ndarray]:
                 vec_all[np.ix_(idx, np.arange(col, col + idx.size))] = vec
                 col += idx.size
             order = np.argsort(lam_all, kind="stable")
-            return lam_all[order], vec_all[:, order]
-    return sla.eigh(_dense(K), _dense(M))
+            return lam_all[order], fix_signs(vec_all[:, order])
+    lam, vec = sla.eigh(_dense(K), _dense(M))
+    return lam, fix_signs(vec)
 
 
 def sparse_lowest_modes(K, M, n_modes: int, n_extra: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -342,4 +356,4 @@ def sparse_lowest_modes(K, M, n_modes: int, n_extra: int = 0) -> tuple[np.ndarra
     lam, Y = sla.eigh(0.5 * (Kr + Kr.T), 0.5 * (Mr + Mr.T))
     vec = V[:, :] @ Y[:, :n_out]
     vec = vec / np.sqrt(np.einsum("ij,ij->j", vec, Mc @ vec))
-    return lam[:n_out], vec
+    return lam[:n_out], fix_signs(vec)

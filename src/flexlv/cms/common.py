@@ -11,7 +11,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from ..eigen import DENSE_LIMIT, omega2_scale, sparse_lowest_modes, split_rigid, verify_modes
+from ..eigen import DENSE_LIMIT, dense_modes, omega2_scale, sparse_lowest_modes, split_rigid, verify_modes
 from ..errors import FlexlvError
 from ..fem.assembly import PartsFE
 from ..fem.component import BeamComponent
@@ -137,7 +137,7 @@ def component_free_modes(comp: BeamComponent, request) -> ComponentModes:
     """
     n = comp.n_dofs
     if n <= DENSE_LIMIT:
-        lam, vec = sla.eigh(comp.K.toarray(), comp.M.toarray())
+        lam, vec = dense_modes(comp.K, comp.M)  # axial and bending blocks apart: pure modes, fixed signs
         k = _count_for(request, lam, comp.part.name, "free-free")
     else:
         if isinstance(request, tuple):
@@ -257,7 +257,7 @@ def fixed_interface_modes(comp: BeamComponent, boundary: np.ndarray, request) ->
         )
     if n <= DENSE_LIMIT:
         Kd = Kii.toarray()
-        lam, vec = sla.eigh(Kd, Mii.toarray())
+        lam, vec = dense_modes(Kii, Mii)
         k = _count_for(request, lam, name, "fixed-interface")
         lam_next = float(lam[k]) if k < lam.size else None
         lam, vec = lam[:k], vec[:, :k]
