@@ -35,7 +35,7 @@ __all__ = ["double_compatible", "largest_admissible_retained"]
 #: Smallest admissible reciprocal condition number of B_i Psi_id.
 SINGULAR_RCOND = 1e-12
 #: On the static (large-part) route the smallest eigenvalue of B_i Psi_id must
-#: exceed this many times its measured round-off (its asymmetry), else it
+#: exceed this many times its estimated round-off, else it
 #: cannot be told from zero; and a refused B Psi_d whose largest eigenvalue is
 #: below this many times the static solve's error estimate is reported as lost
 #: in round-off (fine meshes) rather than as structurally singular.
@@ -56,16 +56,24 @@ def _rcond(BPsi: np.ndarray) -> float:
 def _admissible(BPsi: np.ndarray, noise: float = 0.0) -> bool:
     """B Psi_d is positive definite, reciprocal condition above SINGULAR_RCOND, smallest eigenvalue above noise.
 
-    ``noise``: the static route's round-off, measured by the asymmetry
-    ``max |B Psi_d - (B Psi_d)^T|`` (zero in exact arithmetic, by reciprocity);
-    an eigenvalue within ROUNDOFF_MARGIN of it cannot be told from zero.
+    ``noise``: the static route's round-off (:func:`_static_noise`); an
+    eigenvalue within ROUNDOFF_MARGIN of it cannot be told from zero.
     """
     lo, hi = _spectrum(BPsi)
     return hi > 0 and lo > SINGULAR_RCOND * hi and lo > ROUNDOFF_MARGIN * noise
 
 
-def _asymmetry(BPsi: np.ndarray) -> float:
-    return float(np.abs(BPsi - BPsi.T).max())
+def _static_noise(x_J: np.ndarray) -> float:
+    """Round-off of the static-route B Psi_d = x_J - sum_j phi_j phi_j^T / lam_j (m/N).
+
+    A difference of terms as large as ``max |x_J|``, over up to a few hundred
+    modes: ~1e3 eps max|x_J|, or its measured asymmetry (zero in exact
+    arithmetic, by reciprocity) if larger.  For the paper's core forced onto
+    this route, the structurally zero eigenvalue at 115 kept modes comes out
+    as 8e-23 or 4e-22 m/N depending on the BLAS threads, against a floor of
+    2.4e-21; the admissible 114 has 1.9e-15.
+    """
+    return max(1e3 * np.finfo(float).eps * float(np.abs(x_J).max()), float(np.abs(x_J - x_J.T).max()))
 
 
 def _largest_admissible_static(lam: np.ndarray, phi_J: np.ndarray, x_J: np.ndarray, n_rigid: int) -> int:
@@ -75,7 +83,7 @@ def _largest_admissible_static(lam: np.ndarray, phi_J: np.ndarray, x_J: np.ndarr
     phi_j phi_j^T / lam_j``, the same numbers :func:`residual_flexibility` forms for k kept modes.
     0 when even the rigid modes alone leave it inadmissible.
     """
-    noise = _asymmetry(x_J)
+    noise = _static_noise(x_J)
     G = x_J - (phi_J[:, n_rigid:] / lam[n_rigid:]) @ phi_J[:, n_rigid:].T
     for k in range(lam.size, n_rigid - 1, -1):
         if _admissible(G, noise):
@@ -165,7 +173,7 @@ def double_compatible(parts: PartsFE, retained: dict):
             error = noise = 0.0
             if modes.deleted_lam is None:  # static route: G is a difference, mind its round-off
                 x, error = elastic_flexibility(comp, modes, J)
-                noise = _asymmetry(x[J, :])
+                noise = _static_noise(x[J, :])
             if not _admissible(G[J, :], noise):
                 lo, hi = _spectrum(G[J, :])
                 if modes.deleted_lam is not None:
