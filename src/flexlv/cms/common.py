@@ -11,13 +11,14 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from ..eigen import DENSE_LIMIT, dense_modes, omega2_scale, sparse_lowest_modes, split_rigid, verify_modes
 from ..errors import FlexlvError
 from ..fem.assembly import PartsFE
 from ..fem.component import BeamComponent
-from ..model import DENSE_LIMIT, StructuralModel, omega2_scale, split_rigid
+from ..model import StructuralModel
 
 __all__ = ["ReducedModel", "resolve_retained", "ComponentModes", "component_free_modes", "retained_free_modes",
-           "fixed_interface_modes", "residual_flexibility", "METHODS", "RIGID_TOL_PART"]
+           "fixed_interface_modes", "residual_flexibility", "elastic_flexibility", "METHODS", "RIGID_TOL_PART"]
 
 #: Method names accepted by :func:`flexlv.reduce` and ``flexlv modes --method``.
 METHODS = ("free-interface", "fixed-interface", "double-compatible")
@@ -36,11 +37,6 @@ class ReducedModel(StructuralModel):
     def retained_modes(self) -> dict[str, int]:
         """Component modes kept per part."""
         return dict(self.details["retained_modes"])
-
-    @property
-    def B(self) -> np.ndarray:
-        """Input matrix B-bar of Eq. (25) for the engines' thrust components (unit forces)."""
-        return self.engine_loads()[0]
 
 
 def resolve_retained(parts: PartsFE, keep, cutoff_hz) -> dict[str, int | tuple[str, float]]:
@@ -141,17 +137,19 @@ def component_free_modes(comp: BeamComponent, request) -> ComponentModes:
     """
     n = comp.n_dofs
     if n <= DENSE_LIMIT:
-        lam, vec = sla.eigh(comp.K.toarray(), comp.M.toarray())
+        lam, vec = dense_modes(comp.K, comp.M)  # axial and bending blocks apart: pure modes, fixed signs
         k = _count_for(request, lam, comp.part.name, "free-free")
     else:
         if isinstance(request, tuple):
             raise FlexlvError(f"part {comp.part.name!r} has {n} DoFs: give a mode count, not a cut-off, "
                               f"for parts larger than {DENSE_LIMIT} DoFs")
         k = int(request)
-        from ..model import _sparse_lowest_modes
-        lam, vec = _sparse_lowest_modes(comp.K, comp.M, k)
+        lam, vec = sparse_lowest_modes(comp.K, comp.M, k, n_extra=1)
     lam, vec, n_rigid = split_rigid(lam, vec, comp.M, _rigid_shapes(comp),
                                     RIGID_TOL_PART * omega2_scale(comp.K, comp.M))
+    lam_next = float(lam[k]) if lam.size > k else None
+    verify_modes(comp.K, comp.M, lam[:k], vec[:, :k], min(n_rigid, k),
+                 f"free-free modes of part {comp.part.name!r} ({n} DoFs)", lam_next=lam_next)
     if n <= DENSE_LIMIT:
         return ComponentModes(lam[:k], vec[:, :k], min(n_rigid, k), lam[k:], vec[:, k:])
     return ComponentModes(lam[:k], vec[:, :k], min(n_rigid, k))
@@ -190,7 +188,29 @@ def residual_flexibility(comp: BeamComponent, modes: ComponentModes, dof_idx: np
             return np.zeros((comp.n_dofs, dof_idx.size))
         Phi_d = modes.deleted_shapes
         return Phi_d @ (Phi_d[dof_idx, :].T / modes.deleted_lam[:, None])
-    # inertia relief: load minus its rigid-body part, solve with one node clamped
+    x, _ = elastic_flexibility(comp, modes, dof_idx)
+    Phi_e = modes.shapes[:, 3:]
+    lam_e = modes.lam[3:]
+    return x - Phi_e @ (Phi_e[dof_idx, :].T / lam_e[:, None])
+
+
+def elastic_flexibility(comp: BeamComponent, modes: ComponentModes,
+                        dof_idx: np.ndarray) -> tuple[np.ndarray, float]:
+    """Total elastic flexibility of a free part at the given DoFs (inertia relief), with its round-off.
+
+    The load is a unit force at each DoF minus its rigid-body part; the part
+    is held statically determinately at node 0 and the rigid part of the
+    displacement removed.  One step of iterative refinement measures the
+    solve's error: on fine meshes (condition ~ (L/h)^4) it decides whether the
+    small residual flexibility left after subtracting the retained modes is
+    still above round-off.
+
+    Returns
+    -------
+    x : ndarray, shape (n_dofs, len(dof_idx))
+    error : float
+        Estimated max abs error of ``x[dof_idx]`` (m/N).
+    """
     n = comp.n_dofs
     F = np.zeros((n, dof_idx.size))
     F[dof_idx, np.arange(dof_idx.size)] = 1.0
@@ -198,12 +218,14 @@ def residual_flexibility(comp: BeamComponent, modes: ComponentModes, dof_idx: np
     PF = F - comp.M @ (Phi_r @ (Phi_r.T @ F))
     free = np.arange(3, n)  # clamp node 0 (w, u, theta): statically determinate
     Kff = sp.csc_matrix(comp.K[free][:, free])
+    lu = spla.splu(Kff)
     x = np.zeros_like(F)
-    x[free] = spla.splu(Kff).solve(PF[free])
+    x[free] = lu.solve(PF[free])
+    dx = np.zeros_like(F)
+    dx[free] = lu.solve(PF[free] - Kff @ x[free])
     x -= Phi_r @ (Phi_r.T @ (comp.M @ x))
-    Phi_e = modes.shapes[:, 3:]
-    lam_e = modes.lam[3:]
-    return x - Phi_e @ (Phi_e[dof_idx, :].T / lam_e[:, None])
+    dx -= Phi_r @ (Phi_r.T @ (comp.M @ dx))
+    return x, float(np.abs(dx[dof_idx]).max())
 
 
 def fixed_interface_modes(comp: BeamComponent, boundary: np.ndarray, request) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -235,14 +257,17 @@ def fixed_interface_modes(comp: BeamComponent, boundary: np.ndarray, request) ->
         )
     if n <= DENSE_LIMIT:
         Kd = Kii.toarray()
-        lam, vec = sla.eigh(Kd, Mii.toarray())
+        lam, vec = dense_modes(Kii, Mii)
         k = _count_for(request, lam, name, "fixed-interface")
+        lam_next = float(lam[k]) if k < lam.size else None
         lam, vec = lam[:k], vec[:, :k]
         if lam[0] < RIGID_TOL_PART * omega2_scale(Kii, Mii):
             raise FlexlvError(
                 f"part {name!r} is not restrained by its interface DoFs (fixed-interface rigid mode): "
                 f"the fixed-interface method needs every part held by its joints"
             )
+        verify_modes(Kii, Mii, lam, vec, 0, f"fixed-interface modes of part {name!r} ({internal.size} DoFs)",
+                     lam_next=lam_next)
         try:
             Psi = -sla.solve(Kd, Kib.toarray(), assume_a="pos")
         except np.linalg.LinAlgError:
@@ -250,7 +275,11 @@ def fixed_interface_modes(comp: BeamComponent, boundary: np.ndarray, request) ->
     else:
         if isinstance(request, tuple):
             raise FlexlvError(f"part {name!r} is large: give a mode count, not a cut-off")
-        from ..model import _sparse_lowest_modes
-        lam, vec = _sparse_lowest_modes(Kii, Mii, int(request))
+        k = int(request)
+        lam, vec = sparse_lowest_modes(Kii, Mii, k, n_extra=1)
+        lam_next = float(lam[k]) if lam.size > k else None
+        lam, vec = lam[:k], vec[:, :k]
+        verify_modes(Kii, Mii, lam, vec, 0, f"fixed-interface modes of part {name!r} ({internal.size} DoFs)",
+                     lam_next=lam_next)
         Psi = -spla.splu(sp.csc_matrix(Kii)).solve(Kib.toarray())
     return internal, lam, vec, Psi
