@@ -53,7 +53,7 @@ def test_double_compatible_beats_free_interface_over_first_thirty(fem, reduced):
     assert err["double-compatible"].max() < err["free-interface"].max() / 100
     assert np.all(err["double-compatible"] <= err["free-interface"] + 1e-12)
     # regression pins of this implementation's own results (not published values):
-    assert err["double-compatible"].max() == pytest.approx(7.03e-5, rel=0.01)
+    assert err["double-compatible"].max() == pytest.approx(7.313e-5, rel=0.01)  # the published column itself: mode 21, 198.7450271 / 198.7304932 - 1
     assert err["free-interface"].max() == pytest.approx(5.64e-2, rel=0.01)
     assert err["fixed-interface"].max() == pytest.approx(1.82e-3, rel=0.01)
 

@@ -103,14 +103,21 @@ def test_check_mesh_boundary_follows_the_measurements(vehicle):
 
 def test_huge_meshes_are_refused_before_assembly(vehicle, monkeypatch):
     core = vehicle.part("core")
+    # beyond the description's own limit (MAX_ELEMENTS per part): refused when the part is built
+    with pytest.raises(FlexlvError, match=r"n_elements.*5500000 is more than 1000000 elements"):
+        dataclasses.replace(vehicle, parts=tuple(
+            dataclasses.replace(p, n_elements=5_500_000) if p.name == "core" else p for p in vehicle.parts))
+    # within it but far too fine: refused by the estimate, before any assembly
     huge = dataclasses.replace(vehicle, parts=tuple(
-        dataclasses.replace(p, n_elements=5_500_000) if p.name == "core" else p for p in vehicle.parts))
+        dataclasses.replace(p, n_elements=900_000) if p.name == "core" else p for p in vehicle.parts))
     est = mesh_estimate(huge)
-    assert est.n_dofs == 3 * (5_500_001 + 2 * 16) and est.memory_bytes > 40e9
+    assert est.n_dofs == 3 * (900_001 + 2 * 16) and est.memory_bytes > 5e9
     with pytest.raises(FlexlvError, match=r"too large for this machine: .* GiB|too fine"):
         check_mesh(huge)
     with pytest.raises(FlexlvError, match="too large for this machine|too fine"):
         flexlv.reduce(huge, "double-compatible")  # refused before any assembly (no time for one here)
+    with pytest.raises(FlexlvError, match="too large for this machine|too fine"):
+        flexlv.fem_model(huge)
     # the memory limit on its own: a machine with 10 MiB free refuses even the 30x mesh
     import importlib
     limits = importlib.import_module("flexlv.limits")

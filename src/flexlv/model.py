@@ -275,8 +275,6 @@ class StructuralModel:
         """
         if damping is None:
             return sp.csr_array(self.M.shape) if sp.issparse(self.M) else np.zeros(self.M.shape)
-        if not isinstance(damping, Rayleigh) and hasattr(damping, "alpha") and hasattr(damping, "beta"):
-            damping = Rayleigh(damping.alpha, damping.beta)  # flexlv.plant.Rayleigh, before the merge
         if isinstance(damping, Rayleigh):
             modal_damping_coefficients(np.zeros(1), 0, damping)  # validates alpha, beta
             C = damping.alpha * self.M + damping.beta * self.K

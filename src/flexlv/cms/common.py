@@ -116,16 +116,12 @@ def _count_for(request, lam_all: np.ndarray | None, part_name: str, what: str) -
 
 
 def _rigid_shapes(comp: BeamComponent) -> np.ndarray:
-    """Mass-normalised axial, transverse and rotation (about the part's centre) shapes."""
-    z = comp.node_z
-    zc = comp.part.z_bottom_m + 0.5 * comp.part.length_m
-    r = np.zeros((comp.n_dofs, 3))
-    w = 3 * np.arange(z.size)
-    r[w + 1, 0] = 1.0
-    r[w, 1] = 1.0
-    r[w, 2] = z - zc
-    r[w + 2, 2] = 1.0
-    return r / np.sqrt(np.einsum("ij,ij->j", r, comp.M @ r))
+    """Mass-normalised, mutually M-orthogonal axial, transverse and pitch shapes of a part.
+
+    The pitch is about the part's own mass centre (stepped parts and added masses included), which is what
+    makes the three shapes M-orthogonal, as :func:`~flexlv.eigen.split_rigid` assumes.
+    """
+    return comp.rigid_body_modes()
 
 
 def component_free_modes(comp: BeamComponent, request) -> ComponentModes:
@@ -243,6 +239,11 @@ def fixed_interface_modes(comp: BeamComponent, boundary: np.ndarray, request) ->
         Constraint modes ``-K_ii^-1 K_ib``.
     """
     n = comp.n_dofs
+    if boundary.size == 0:
+        # a part with no joint (a one-part vehicle): nothing to fix, its component modes are its free-free
+        # modes and it has no constraint modes -- Craig-Bampton reduces to modal truncation
+        modes = retained_free_modes(comp, request, "fixed-interface")
+        return np.arange(n), modes.lam, modes.shapes, np.zeros((n, 0))
     internal = np.setdiff1d(np.arange(n), boundary)
     K = comp.K
     M = comp.M

@@ -16,6 +16,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import FlexlvError
+from ..limits import check_mesh
 from ..vehicle import Vehicle
 from .component import QUANTITIES, BeamComponent
 from .element import COMPONENTS, rigid_body_shapes
@@ -246,6 +247,7 @@ def fem_model(vehicle: Vehicle):
     """
     from ..model import StructuralModel
 
+    check_mesh(vehicle)
     parts = PartsFE(vehicle)
     L = parts.elimination_matrix()
     M = sp.csr_array(L.T @ parts.M @ L)
