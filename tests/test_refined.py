@@ -109,9 +109,9 @@ def test_huge_meshes_are_refused_before_assembly(vehicle, monkeypatch):
             dataclasses.replace(p, n_elements=5_500_000) if p.name == "core" else p for p in vehicle.parts))
     # within it but far too fine: refused by the estimate, before any assembly
     huge = dataclasses.replace(vehicle, parts=tuple(
-        dataclasses.replace(p, n_elements=900_000) if p.name == "core" else p for p in vehicle.parts))
+        dataclasses.replace(p, n_elements=550_000) if p.name == "core" else p for p in vehicle.parts))
     est = mesh_estimate(huge)
-    assert est.n_dofs == 3 * (900_001 + 2 * 16) and est.memory_bytes > 5e9
+    assert est.n_dofs == 3 * (550_001 + 2 * 16) and est.memory_bytes > 3e9
     with pytest.raises(FlexlvError, match=r"too large for this machine: .* GiB|too fine"):
         check_mesh(huge)
     with pytest.raises(FlexlvError, match="too large for this machine|too fine"):
