@@ -16,8 +16,8 @@ def fem(vehicle):
 
 @pytest.fixture(scope="session")
 def reduced(vehicle):
-    from flexlv.cms import reduce
-    return {m: reduce(vehicle, m) for m in ("free-interface", "fixed-interface", "double-compatible")}
+    from flexlv.cms import method_names, reduce
+    return {m: reduce(vehicle, m) for m in method_names()}
 
 
 @pytest.fixture

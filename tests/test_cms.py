@@ -6,7 +6,7 @@ import scipy.linalg as sla
 
 import flexlv
 from flexlv import FlexlvError
-from flexlv.cms import METHODS, reduce
+from flexlv.cms import method_names, reduce
 from flexlv.cms.common import component_free_modes, residual_flexibility
 from flexlv.cms.double_compatible import largest_admissible_retained
 from flexlv.fem.assembly import PartsFE
@@ -22,7 +22,7 @@ def test_sizes_at_the_papers_retained_modes(reduced):
         assert m.retained_modes == {"booster1": 10, "core": 56, "booster3": 10}
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", method_names())
 def test_reduced_matrices_symmetric_definite_three_rigid_modes(reduced, method):
     r = reduced[method]
     assert np.array_equal(r.M, r.M.T) and np.array_equal(r.K, r.K.T)
@@ -33,14 +33,14 @@ def test_reduced_matrices_symmetric_definite_three_rigid_modes(reduced, method):
     assert r.modal_analysis().labels[:3] == ("rigid_axial", "rigid_transverse", "rigid_pitch")
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", method_names())
 def test_recovery_satisfies_joint_compatibility_exactly(reduced, method):
     r = reduced[method]
     C = r.parts.constraint_matrix()
     assert np.abs(C @ r.recovery).max() < 1e-12 * np.abs(r.recovery).max()
 
 
-@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("method", method_names())
 def test_rayleigh_ritz_upper_bound(fem, reduced, method):
     f0 = fem.frequencies(N_COMPARE)
     f = reduced[method].frequencies(N_COMPARE)
@@ -49,7 +49,7 @@ def test_rayleigh_ritz_upper_bound(fem, reduced, method):
 
 def test_double_compatible_beats_free_interface_over_first_thirty(fem, reduced):
     f0 = fem.frequencies(N_COMPARE)[3:]
-    err = {m: np.abs(reduced[m].frequencies(N_COMPARE)[3:] / f0 - 1) for m in METHODS}
+    err = {m: np.abs(reduced[m].frequencies(N_COMPARE)[3:] / f0 - 1) for m in method_names()}
     assert err["double-compatible"].max() < err["free-interface"].max() / 100
     assert np.all(err["double-compatible"] <= err["free-interface"] + 1e-12)
     # regression pins of this implementation's own results (not published values):

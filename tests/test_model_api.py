@@ -6,7 +6,7 @@ import scipy.sparse as sp
 
 import flexlv
 from flexlv import FlexlvError
-from flexlv.cms import ALL_METHODS, reduce
+from flexlv.cms import model_names, reduce
 from flexlv.damping import Rayleigh
 from flexlv import threads
 
@@ -24,7 +24,7 @@ def test_reduce_fem_is_the_fem(vehicle, fem):
         reduce(vehicle, "fem", keep=10)
 
 
-@pytest.mark.parametrize("method", ALL_METHODS)
+@pytest.mark.parametrize("method", model_names())
 def test_B_is_the_projected_engine_load(vehicle, models, method):
     m = models[method]
     Bp, names = m.parts.engine_loads()
@@ -57,7 +57,7 @@ def test_modal_damping_matrix_is_diagonal_in_the_modes(models, method):
     assert np.allclose(np.diag(modal)[basis.n_rigid:], 2 * zeta * w[basis.n_rigid:], rtol=1e-9)
 
 
-@pytest.mark.parametrize("method", ALL_METHODS)
+@pytest.mark.parametrize("method", model_names())
 def test_rayleigh_damping_matrix(models, method):
     m = models[method]
     C = m.damping_matrix(Rayleigh(alpha=0.1, beta=1e-4))

@@ -9,7 +9,9 @@ from flexlv import FlexlvError
 from flexlv.plant import Rayleigh, inertia_relief_projector, modal_plant, plant
 from flexlv.response import compare_frequency_responses, frequency_grid
 
-METHODS = ("fem", "free-interface", "fixed-interface", "double-compatible")
+from flexlv.cms.registry import model_names
+
+METHODS = model_names()  # every registered model: a new synthesis method is tested here with no edit
 
 
 @pytest.fixture(scope="module")
@@ -24,7 +26,11 @@ def sorted_upper_poles(sys):
 
 @pytest.mark.parametrize("method", METHODS)
 def test_undamped_poles_are_the_natural_frequencies(models, method):
-    model = models[method]
+    assert_poles_are_the_natural_frequencies(models[method])
+
+
+def assert_poles_are_the_natural_frequencies(model):
+    """The free-flying plant's poles: six at the origin, the rest +-j omega; the flexible plant has none at 0."""
     sys = plant(model, damping=None)
     assert sys.nstates == 2 * model.n_dofs
     p = control.poles(sys)
@@ -35,7 +41,7 @@ def test_undamped_poles_are_the_natural_frequencies(models, method):
     flex = plant(model, rigid_body=False)
     pf = control.poles(flex)
     assert flex.nstates == 2 * (model.n_dofs - 3)
-    assert np.abs(pf).min() > 2 * np.pi * 6.0  # no pole at the origin
+    assert np.abs(pf).min() > 0.5 * 2 * np.pi * model.frequencies(4)[3]  # no pole at the origin
 
 
 @pytest.mark.parametrize("method", ["fem", "double-compatible"])
@@ -76,17 +82,24 @@ def test_projected_load_has_no_rigid_component(fem):
     (["F2_lat", "delta"], [("w", "cg"), ("theta", "nose"), ("wdot", 30.0), ("wddot", "nose")]),
     (["F1_ax", "F2_ax"], [("u", "nose"), ("udot", "gimbal"), ("uddot", "joint_upper")]),
 ])
-def test_plant_frf_equals_direct_second_order_solve(fem, rigid_body, inputs, outputs):
-    """python-control's evaluation of the plant against (K - w^2 M + j w C)^-1 B.
+@pytest.mark.parametrize("method", METHODS)
+def test_plant_frf_equals_direct_second_order_solve(models, method, rigid_body, inputs, outputs):
+    """python-control's evaluation of the plant against (K - w^2 M + j w C)^-1 B, in the model's coordinates.
 
     Lateral and axial paths are separate plants: they are decoupled, and
     python-control's evaluation of a 500-state system leaves ~1e-5 relative
     round-off in an entry that should be zero.
     """
+    assert_frf_equals_direct_solve(models[method], rigid_body, inputs, outputs)
+
+
+def assert_frf_equals_direct_solve(fem, rigid_body, inputs, outputs):
+    """The modal plant of any structural model against a direct solve of its second-order equations."""
     alpha, beta = 0.05 if rigid_body else 0.0, 2e-4
     names_out = [f"{q}_{s if isinstance(s, str) else f'z{s:g}'}" for q, s in outputs]
     sys = plant(fem, inputs=inputs, outputs=names_out, damping=Rayleigh(alpha, beta), rigid_body=rigid_body)
-    M, K = fem.M.toarray(), fem.K.toarray()
+    M = fem.M.toarray() if hasattr(fem.M, "toarray") else np.asarray(fem.M)
+    K = fem.K.toarray() if hasattr(fem.K, "toarray") else np.asarray(fem.K)
     C = alpha * M + beta * K
     B, names = fem.engine_loads()
     thrust = {e.name: e.thrust_N for e in fem.vehicle.engines}
@@ -235,4 +248,4 @@ def test_bode_path_accepts_the_natural_fractional_name(models):
     assert all(r.output_labels == ["w_z30p5"] for r in responses.values())
     fig = plots.bode_figure(responses, "delta", "w_z30.5", errors, 0.02, "m/rad")
     assert "w_z30.5" in fig.texts[0].get_text() and "w_z30.5" in fig.axes[0].get_ylabel()
-    matplotlib.pyplot.close(fig)
+    matplotlib.pyplot.close(fig.figure)

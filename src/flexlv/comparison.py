@@ -7,8 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cms.common import METHODS
-from .cms.reduce import ALL_METHODS, build_model
+from .cms.reduce import build_model
+from .cms.registry import get_method, method_names, model_names
 from .errors import FlexlvError
 from .vehicle import Vehicle
 
@@ -45,22 +45,29 @@ class FrequencyComparison:
             return np.where(f0 > 0, f / np.where(f0 > 0, f0, 1.0), np.nan)
 
 
-def compare_frequencies(vehicle: Vehicle, methods=ALL_METHODS, n_modes: int = 30,
+def compare_frequencies(vehicle: Vehicle, methods=None, n_modes: int = 30,
                         keep=None, models: dict | None = None) -> FrequencyComparison:
     """Lowest ``n_modes`` frequencies of the FEM and the given reduced models.
 
     Parameters
     ----------
     vehicle : Vehicle
-    methods : sequence of str
-        Any of ``fem``, ``free-interface``, ``fixed-interface``,
-        ``double-compatible``; ``fem`` is always included as the reference.
+    methods : sequence of str, optional
+        Model names (``fem`` and registered synthesis methods, default: all of
+        :func:`~flexlv.cms.registry.model_names`); ``fem`` is always included as
+        the reference.
     n_modes : int
+        Modes compared (rigid ones included).
     keep : optional
         Retained modes, as in :func:`flexlv.reduce`.
     models : dict, optional
         Already-built models by method, reused instead of rebuilt.
+
+    Returns
+    -------
+    FrequencyComparison
     """
+    methods = model_names() if methods is None else methods
     methods = ["fem"] + [m for m in methods if m != "fem"]
     models = dict(models or {})
     freqs, dofs = {}, {}
@@ -97,34 +104,44 @@ class ConvergenceStudy:
 
 
 def convergence_study(vehicle: Vehicle, fractions=DEFAULT_FRACTIONS, n_modes: int = 30,
-                      methods=METHODS) -> ConvergenceStudy:
+                      methods=None) -> ConvergenceStudy:
     """Frequency error of every method as the retained modes grow.
 
-    Each part keeps ``round(fraction * n_dofs)`` component modes (at least
-    its 3 rigid modes).  The double-compatible method cannot keep every mode
-    -- its residual flexibility needs at least as many deleted modes as the
-    part has interface DoFs -- so its counts are capped at its largest
-    admissible set, ``n_dofs - n_interface`` per part; the fixed-interface
-    counts are capped at the number of internal DoFs.
+    Each part keeps ``round(fraction * n_dofs)`` component modes, clipped to
+    the method's own limits (:meth:`~flexlv.cms.base.SynthesisMethod.min_retained`,
+    :meth:`~flexlv.cms.base.SynthesisMethod.max_retained`): the double-compatible
+    method cannot keep every mode (its residual flexibility needs deleted modes
+    that move every interface DoF), the fixed-interface counts stop at the
+    number of internal DoFs.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    fractions : sequence of float
+        Fractions of each part's DoFs kept.
+    n_modes : int
+        Elastic modes compared.
+    methods : sequence of str, optional
+        Synthesis methods (default: every registered one).
+
+    Returns
+    -------
+    ConvergenceStudy
     """
+    methods = method_names() if methods is None else tuple(methods)
     fem = build_model(vehicle, "fem")
     n_rig = fem.n_rigid
     f0 = fem.frequencies(n_modes + n_rig)[n_rig:]
-    from .cms.double_compatible import largest_admissible_retained
     from .fem.assembly import PartsFE
     parts = PartsFE(vehicle)
-    n_iface = {p.name: parts.interface_dofs(i).size for i, p in enumerate(vehicle.parts)}
-    dc_cap = largest_admissible_retained(parts) if "double-compatible" in methods else {}
     rows = []
     for method in methods:
+        synthesis = get_method(method)
+        caps, floors = synthesis.max_retained(parts), synthesis.min_retained(parts)
         seen = set()
         for frac in fractions:
-            keep = {}
-            for p in vehicle.parts:
-                k = max(3, int(round(frac * p.n_dofs)))
-                cap = {"free-interface": p.n_dofs, "fixed-interface": p.n_dofs - n_iface[p.name],
-                       "double-compatible": dc_cap.get(p.name)}[method]
-                keep[p.name] = min(k, cap)
+            keep = {p.name: min(max(floors[p.name], int(round(frac * p.n_dofs))), caps[p.name])
+                    for p in vehicle.parts}
             key = tuple(keep.values())
             if key in seen:
                 continue

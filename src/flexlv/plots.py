@@ -33,15 +33,32 @@ from .errors import FlexlvError
 
 __all__ = ["frequency_ratio_figure", "convergence_figure", "bode_figure", "pitch_figure", "flight_angles_figure",
            "distances_figure", "deflection_figure", "stations_figure", "loop_figure", "pole_map_figure",
-           "closed_loop_flight_figure", "robustness_figure", "METHOD_STYLE", "save", "FigureHandles"]
+           "closed_loop_flight_figure", "robustness_figure", "FEM_STYLE", "method_style", "save", "FigureHandles"]
 
-#: One colour and marker per model, used by every figure.
-METHOD_STYLE = {
-    "fem": dict(color="black", marker="", linestyle="-", label="FEM"),
-    "free-interface": dict(color="tab:blue", marker="o", linestyle="--", label="free-interface"),
-    "fixed-interface": dict(color="tab:orange", marker="s", linestyle="-.", label="fixed-interface (Craig-Bampton)"),
-    "double-compatible": dict(color="tab:green", marker="^", linestyle=":", label="double-compatible"),
-}
+#: Style of the FE model's curves; a synthesis method's style and label come from the registry
+#: (:attr:`flexlv.cms.base.SynthesisMethod.style`).
+FEM_STYLE = dict(color="black", marker="", linestyle="-", label="FEM")
+
+
+def method_style(method: str) -> dict:
+    """Line style (color, marker, linestyle, label) of a model name: the FEM's, or the registered method's.
+
+    Parameters
+    ----------
+    method : str
+        ``"fem"`` or a registered synthesis method (an unknown name gets a plain style labelled by it).
+
+    Returns
+    -------
+    dict
+    """
+    if method == "fem":
+        return dict(FEM_STYLE)
+    from .cms.registry import method_names, get_method
+    if method in method_names():
+        m = get_method(method)
+        return dict(m.style, label=m.label)
+    return dict(label=method)
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,7 +144,7 @@ def _finish(fig, owned: bool, suptitle: str | None = None, **kwargs) -> None:
 
 
 def _style(method: str, dofs: int | None = None) -> dict:
-    st = dict(METHOD_STYLE.get(method, dict(label=method)))
+    st = method_style(method)
     if dofs is not None:
         st["label"] = f"{st['label']} ({dofs} DoFs)"
     return st
@@ -209,7 +226,7 @@ def frequency_ratio_figure(comparison, zoom=(0.999, 1.01), published=None, *, ax
                 k = min(n, published.n_modes)
                 lines.setdefault(f"{m}: published", []).extend(
                     a.plot(modes[:k], published.ratio(m)[:k], linestyle="none", marker="x", markersize=7,
-                           color=st.get("color"), label=f"{METHOD_STYLE.get(m, {}).get('label', m)}: published"))
+                           color=st.get("color"), label=f"{method_style(m)['label']}: published"))
         lines.setdefault("unity", []).append(a.axhline(1.0, color="black", linewidth=0.8))
         a.set_xlabel("mode number (first three are rigid: ratio undefined)")
         a.set_ylabel(r"frequency ratio $\omega'/\omega_0$ (-)")
@@ -242,7 +259,9 @@ def convergence_figure(study, *, ax=None):
     """
     fig, ax, owned = _one_axes(ax, "convergence_figure", (7.5, 4.8))
     lines = {}
-    methods = list(METHOD_STYLE) + [m for m in dict.fromkeys(r["method"] for r in study.rows) if m not in METHOD_STYLE]
+    from .cms.registry import method_names
+    methods = list(method_names()) + [m for m in dict.fromkeys(r["method"] for r in study.rows)
+                                      if m not in method_names()]
     for m in methods:
         rows = [r for r in study.rows if r["method"] == m]
         if not rows:

@@ -18,10 +18,8 @@ from ..fem.component import BeamComponent
 from ..model import StructuralModel
 
 __all__ = ["ReducedModel", "resolve_retained", "ComponentModes", "component_free_modes", "retained_free_modes",
-           "fixed_interface_modes", "residual_flexibility", "elastic_flexibility", "METHODS", "RIGID_TOL_PART"]
+           "fixed_interface_modes", "residual_flexibility", "elastic_flexibility", "RIGID_TOL_PART"]
 
-#: Method names accepted by :func:`flexlv.reduce` and ``flexlv modes --method``.
-METHODS = ("free-interface", "fixed-interface", "double-compatible")
 #: Relative rigid-mode tolerance of the part eigenproblems (as RIGID_TOL).
 RIGID_TOL_PART = 1e-12
 

@@ -27,10 +27,11 @@ from ..eigen import DENSE_LIMIT
 from ..errors import FlexlvError
 from ..fem.assembly import PartsFE
 from ..threads import limit_blas_threads
+from .base import Recovery, SynthesisMethod
 from .common import component_free_modes, elastic_flexibility, residual_flexibility, retained_free_modes
-from .synthesis import block_modes, project
+from .synthesis import block_modes
 
-__all__ = ["double_compatible", "largest_admissible_retained"]
+__all__ = ["DoubleCompatible", "largest_admissible_retained"]
 
 #: Smallest admissible reciprocal condition number of B_i Psi_id.
 SINGULAR_RCOND = 1e-12
@@ -134,20 +135,44 @@ def largest_admissible_retained(parts: PartsFE, only: str | None = None) -> dict
     return out
 
 
-def double_compatible(parts: PartsFE, retained: dict):
-    """Reduce by double-compatible free-interface synthesis.
+class DoubleCompatible(SynthesisMethod):
+    """The paper's double-compatible free-interface synthesis (see the module docstring)."""
 
-    Parameters
-    ----------
-    parts : PartsFE
-    retained : dict
-        Part name -> retained mode count (or ``("cutoff", f_hz)``).
+    name = "double-compatible"
+    label = "double-compatible"
+    style = dict(color="tab:green", marker="^", linestyle=":")
+    retained_counts = "free-free modes (3 rigid included)"
 
-    Returns
-    -------
-    ReducedModel
-        Size = total retained modes (76 for the paper's vehicle).
-    """
+    def recovery(self, parts: PartsFE, retained: dict) -> Recovery:
+        """R = Phi_k - G C^T (C G C^T)^-1 C Phi_k; size = total retained modes (76 for the paper's vehicle).
+
+        Parameters
+        ----------
+        parts : PartsFE
+        retained : dict
+            Part name -> retained mode count (or ``("cutoff", f_hz)``).
+
+        Returns
+        -------
+        Recovery
+        """
+        return _recovery(parts, retained)
+
+    def max_retained(self, parts: PartsFE) -> dict[str, int]:
+        """The largest admissible retained set (B Psi_d non-singular), see :func:`largest_admissible_retained`.
+
+        Parameters
+        ----------
+        parts : PartsFE
+
+        Returns
+        -------
+        dict
+        """
+        return largest_admissible_retained(parts)
+
+
+def _recovery(parts: PartsFE, retained: dict) -> Recovery:
     comps = parts.components
     C = parts.constraint_matrix().toarray()
     blocks, labels, kept = [], [], {}
@@ -207,7 +232,7 @@ def double_compatible(parts: PartsFE, retained: dict):
         R = Phi_k - GCt @ sla.solve(A, C @ Phi_k, assume_a="sym")
     else:
         R = Phi_k
-    return project(parts, R, "double-compatible", labels, {
+    return Recovery(R, tuple(labels), {
         "retained_modes": kept,
         "size_rule": "sum of the retained free-free modes (interface forces eliminated)",
     })

@@ -14,14 +14,62 @@ from __future__ import annotations
 import numpy as np
 
 from ..fem.assembly import PartsFE
+from .base import Recovery, SynthesisMethod
 from .common import fixed_interface_modes
-from .synthesis import project
 
-__all__ = ["fixed_interface"]
+__all__ = ["FixedInterface"]
 
 
-def fixed_interface(parts: PartsFE, retained: dict):
-    """Reduce by Craig-Bampton synthesis (see module docstring)."""
+class FixedInterface(SynthesisMethod):
+    """Fixed-interface (Craig-Bampton) synthesis (see the module docstring)."""
+
+    name = "fixed-interface"
+    label = "fixed-interface (Craig-Bampton)"
+    style = dict(color="tab:orange", marker="s", linestyle="-.")
+    retained_counts = "fixed-interface normal modes"
+
+    def recovery(self, parts: PartsFE, retained: dict) -> Recovery:
+        """Fixed-interface modes plus one constraint mode per independent interface DoF.
+
+        Parameters
+        ----------
+        parts : PartsFE
+        retained : dict
+
+        Returns
+        -------
+        Recovery
+        """
+        return _recovery(parts, retained)
+
+    def max_retained(self, parts: PartsFE) -> dict[str, int]:
+        """Every internal DoF of each part (its DoFs less its interface DoFs).
+
+        Parameters
+        ----------
+        parts : PartsFE
+
+        Returns
+        -------
+        dict
+        """
+        return {c.part.name: c.n_dofs - parts.interface_dofs(i).size for i, c in enumerate(parts.components)}
+
+    def min_retained(self, parts: PartsFE) -> dict[str, int]:
+        """One fixed-interface mode per part (none are rigid when the joints hold the part).
+
+        Parameters
+        ----------
+        parts : PartsFE
+
+        Returns
+        -------
+        dict
+        """
+        return {c.part.name: 1 for c in parts.components}
+
+
+def _recovery(parts: PartsFE, retained: dict) -> Recovery:
     rep = parts.representative
     per_part = []
     boundary_reps: list[int] = []
@@ -50,7 +98,7 @@ def fixed_interface(parts: PartsFE, retained: dict):
         c += k
     dof_labels = parts.dof_labels()
     labels += [f"interface:{dof_labels[r]}" for r in bnd]
-    return project(parts, R, "fixed-interface", labels, {
+    return Recovery(R, tuple(labels), {
         "retained_modes": kept,
         "interface_dofs": len(bnd),
         "size_rule": f"kept fixed-interface modes ({n_eta}) plus independent interface DoFs ({len(bnd)})",

@@ -14,14 +14,37 @@ from ..errors import FlexlvError
 from ..fem.assembly import PartsFE
 import scipy.linalg as sla
 
+from .base import Recovery, SynthesisMethod
 from .common import retained_free_modes
-from .synthesis import block_modes, project
+from .synthesis import block_modes
 
-__all__ = ["free_interface"]
+__all__ = ["FreeInterface"]
 
 
-def free_interface(parts: PartsFE, retained: dict):
-    """Reduce by classical free-interface synthesis (see module docstring)."""
+class FreeInterface(SynthesisMethod):
+    """Classical free-interface synthesis (see the module docstring)."""
+
+    name = "free-interface"
+    label = "free-interface"
+    style = dict(color="tab:blue", marker="o", linestyle="--")
+    retained_counts = "free-free modes (3 rigid included)"
+
+    def recovery(self, parts: PartsFE, retained: dict) -> Recovery:
+        """R = Phi_k N, N a basis of the null space of C Phi_k (see :meth:`SynthesisMethod.recovery`).
+
+        Parameters
+        ----------
+        parts : PartsFE
+        retained : dict
+
+        Returns
+        -------
+        Recovery
+        """
+        return _recovery(parts, retained)
+
+
+def _recovery(parts: PartsFE, retained: dict) -> Recovery:
     blocks, kept = [], {}
     for comp in parts.components:
         name = comp.part.name
@@ -39,7 +62,7 @@ def free_interface(parts: PartsFE, retained: dict):
         R = Phi_k
     n_constraints = Phi_k.shape[1] - R.shape[1]
     labels = [f"free-interface:{k + 1}" for k in range(R.shape[1])]
-    return project(parts, R, "free-interface", labels, {
+    return Recovery(R, tuple(labels), {
         "retained_modes": kept,
         "independent_constraints": n_constraints,
         "size_rule": f"retained free-free modes ({Phi_k.shape[1]}) minus independent "

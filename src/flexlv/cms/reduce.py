@@ -9,20 +9,17 @@ from ..fem.assembly import PartsFE, fem_model
 from ..limits import check_mesh
 from ..threads import blas_threads
 from ..vehicle import Vehicle
-from .common import METHODS, resolve_retained
-from .double_compatible import double_compatible
-from .fixed_interface import fixed_interface
-from .free_interface import free_interface
+from .common import resolve_retained
+from .registry import get_method, model_names
 
-__all__ = ["reduce", "build_model", "ALL_METHODS"]
+__all__ = ["reduce", "build_model"]
 
-_BUILDERS = {
-    "free-interface": free_interface,
-    "fixed-interface": fixed_interface,
-    "double-compatible": double_compatible,
-}
-#: Every model name: the full FEM and the three reductions.
-ALL_METHODS = ("fem",) + METHODS
+
+def __getattr__(name: str):
+    # ALL_METHODS: the model names of the registry at the time of asking (kept for callers of the old constant)
+    if name == "ALL_METHODS":
+        return model_names()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def reduce(vehicle: Vehicle, method: str = "double-compatible",
@@ -58,8 +55,9 @@ def reduce(vehicle: Vehicle, method: str = "double-compatible",
     >>> dc.n_dofs, dc.retained_modes
     (76, {'booster1': 10, 'core': 56, 'booster3': 10})
     """
-    if method != "fem" and method not in _BUILDERS:
-        raise FlexlvError(f"unknown reduction method {method!r}; use one of {', '.join(ALL_METHODS)}")
+    if not isinstance(method, str):
+        raise FlexlvError(f"method must be a name, one of {', '.join(model_names())}; got {method!r}")
+    synthesis = get_method(method) if method != "fem" else None
     if not isinstance(vehicle, Vehicle):
         raise FlexlvError(f"reduce() takes a Vehicle, got {type(vehicle).__name__}")
     if method == "fem":
@@ -68,7 +66,7 @@ def reduce(vehicle: Vehicle, method: str = "double-compatible",
     parts = PartsFE(vehicle)
     retained = resolve_retained(parts, keep, cutoff_hz)
     with blas_threads():
-        return _BUILDERS[method](parts, retained)
+        return synthesis.reduce(parts, retained)
 
 
 def build_model(vehicle: Vehicle, method: str, keep=None, cutoff_hz=None):
@@ -80,6 +78,6 @@ def build_model(vehicle: Vehicle, method: str, keep=None, cutoff_hz=None):
             raise FlexlvError(f"build_model() takes a Vehicle, got {type(vehicle).__name__}")
         check_mesh(vehicle)
         return fem_model(vehicle)
-    if method not in ALL_METHODS:
-        raise FlexlvError(f"unknown method {method!r}; use one of {', '.join(ALL_METHODS)}")
+    if method not in model_names():
+        raise FlexlvError(f"unknown method {method!r}; use one of {', '.join(model_names())}")
     return reduce(vehicle, method, keep=keep, cutoff_hz=cutoff_hz)
