@@ -6,7 +6,7 @@ import pytest
 
 from flexlv import FlexlvError
 from flexlv.attitude import (Actuator, DesignTargets, FilterSection, closed_loop, closed_loop_flight,
-                             closed_loop_poles, design_autopilot, loop_frequency_response, margin_grid, margins,
+                             closed_loop_poles, design_autopilot, margins,
                              nyquist_unstable_poles, pitch_plant, robustness_sweep)
 from flexlv.published import paper_table1
 from flexlv.trajectory import ascent

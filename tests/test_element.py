@@ -49,7 +49,6 @@ def test_element_mass_integrates_translation_and_rotary_inertia():
 
 def _free_free_frequencies(n_el, rotary_inertia=False, L=10.0):
     """Bending and axial free-free frequencies (Hz) of a uniform beam."""
-    import scipy.sparse as sp
     from flexlv.fem.element import DOFS_PER_NODE
     Ke, Me = frame_element(E, A, I, RHO, L / n_el, rotary_inertia=rotary_inertia)
     n = DOFS_PER_NODE * (n_el + 1)

@@ -6,7 +6,6 @@ import scipy.sparse as sp
 
 import flexlv
 from flexlv import FlexlvError
-from conftest import single_beam_vehicle
 
 
 def test_paper_fem_size_and_rigid_modes(fem):

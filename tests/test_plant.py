@@ -4,7 +4,6 @@ import control
 import numpy as np
 import pytest
 
-import flexlv
 from flexlv import FlexlvError
 from flexlv.plant import Rayleigh, inertia_relief_projector, modal_plant, plant
 from flexlv.response import compare_frequency_responses, frequency_grid

@@ -5,7 +5,6 @@ import json
 import numpy as np
 import pytest
 
-import flexlv
 from flexlv.cli import main
 from flexlv.published import paper_table1
 

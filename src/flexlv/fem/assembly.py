@@ -18,7 +18,7 @@ import scipy.sparse as sp
 from ..errors import FlexlvError
 from ..limits import check_mesh
 from ..vehicle import Vehicle
-from .component import QUANTITIES, BeamComponent
+from .component import BeamComponent
 from .element import COMPONENTS, rigid_body_shapes
 
 __all__ = ["PartsFE", "fem_model", "DOF_SUFFIX"]
