@@ -1,6 +1,7 @@
-"""``flexlv reproduce``: rebuild every result of the paper into one report folder.
+"""The paper's report: rebuild every result of the paper into one report folder.
 
-The report is assembled as a list of blocks (headings, text, tables, figures)
+The numbers come from :func:`flexlv.studies.paper.paper_study` (one typed
+result per section); this module renders them.  The report is assembled as a list of blocks (headings, text, tables, figures)
 rendered twice: Markdown (``report.md``) and a self-contained HTML page with
 the figures inlined (``report.html``).  It is written into a temporary folder
 beside the target and swapped into place only when complete
@@ -26,6 +27,8 @@ from .errors import FlexlvError
 __all__ = ["reproduce", "Report"]
 
 REPORT_MARKER = "report.md"
+#: How errors about the target name it (a library word: the CLI checks its own --out first).
+OUT_NAME = "report folder"
 
 
 @dataclass
@@ -111,7 +114,7 @@ def _write_csv(folder: Path, name: str, headers, rows) -> None:
 def _check_target(out: Path, force: bool = False) -> Path:
     """Refuse a report folder flexlv may not replace (rules: :mod:`flexlv.io.output`)."""
     from .io.output import check_out_dir
-    return check_out_dir(out, "--out", force)
+    return check_out_dir(out, OUT_NAME, force)
 
 
 def reproduce(vehicle, out: str | Path = "flexlv-report", progress: Callable[[str], None] | None = None,
@@ -149,219 +152,172 @@ def reproduce(vehicle, out: str | Path = "flexlv-report", progress: Callable[[st
     """
     from .io.output import output_folder
     say = progress or (lambda s: None)
-    with output_folder(out, "--out", force=force, command="reproduce") as tmp:
+    with output_folder(out, OUT_NAME, force=force, command="reproduce") as tmp:
         _build(vehicle, tmp, say, hinf)
     return Path(out) / "report.html"
 
 
+def _na(rep: Report, section) -> bool:
+    """Write "not applicable: <why>" for a section that cannot apply; True if it did."""
+    from .studies.paper import NotApplicable
+    if isinstance(section, NotApplicable):
+        rep.p(f"Not applicable: {section.reason}.")
+        return True
+    return False
+
+
 def _build(vehicle, folder: Path, say, hinf: bool) -> None:
-    from . import plots
-    from .cms.reduce import ALL_METHODS, build_model
-    from .comparison import CB_HZ_CONVERSIONS, CB_VARIANTS, compare_frequencies, convergence_study
-    from .response import compare_frequency_responses, flight_response, frequency_grid
-    from .trajectory import ascent
-
-    rep = Report(f"flexlv: the strap-on launch vehicle paper rebuilt ({vehicle.name})")
+    """Run :func:`flexlv.studies.paper.paper_study` and write its report (Markdown, HTML, CSVs, PNGs) into ``folder``."""
+    from .studies.paper import paper_study
+    study = paper_study(vehicle, hinf=hinf, progress=say)
     clock = time.perf_counter()
+    _render(study, vehicle, folder)
+    say(f"report written ({time.perf_counter() - clock:.2f} s)")
 
-    def stage(name: str) -> None:
-        nonlocal clock
-        now = time.perf_counter()
-        say(f"{name} ({now - clock:.2f} s)")
-        clock = now
 
-    from .comparison import craig_bampton_scan
+def _render(study, vehicle, folder: Path) -> None:
+    from . import plots
+    from .comparison import CB_VARIANTS
     from .published import paper_table1
 
+    def figure(stem: str, fig, caption: str) -> None:
+        plots.save(fig, folder / f"{stem}.png")
+        rep.img(f"{stem}.png", caption)
+
+    rep = Report(f"flexlv: the strap-on launch vehicle paper rebuilt ({vehicle.name})")
     pub = paper_table1()
     rep.p("Every number and figure below was computed by flexlv when this report was written, and set beside "
           f"the paper's published values where the paper prints them ({pub.source}). The FEM of this toolbox "
           "is the reference of the ratio omega'/omega_0; the published ratios are published method / published "
-          "FEM.")
+          "FEM. The analysis choices (stations, outputs, bands, damping, mode count) are the vehicle's "
+          "[study] settings, else defaults derived from the vehicle.")
 
     # 1. models -----------------------------------------------------------
-    models = {m: build_model(vehicle, m) for m in ALL_METHODS}
-    stage("FE model and the three reductions")
+    ms = study.models
     rep.h("1. Models")
-    size_rows = [[m, models[m].n_dofs, models[m].details.get("size_rule", "independent FE DoFs after the joints")]
-                 for m in ALL_METHODS]
-    rep.table(["model", "DoFs", "why this size"], size_rows)
+    size_rows = ms.rows()
+    rep.table(list(ms.HEADERS), size_rows)
+    for m, why in ms.not_applicable.items():
+        rep.p(f"{m}: not applicable: {why}.")
     _write_csv(folder, "model_sizes.csv", ["model", "dofs", "size_rule"], size_rows)
 
     # 2. Table 1 and Fig. 3 -------------------------------------------------
-    n_table = min(30, min(mdl.n_dofs for mdl in models.values()))
-    cmp = compare_frequencies(vehicle, ALL_METHODS, n_table, models=models)
-    n_pub = min(n_table, pub.n_modes)
-    n_rig = models["fem"].n_rigid
-    f_fem = cmp.natural_freq["fem"][n_rig:n_pub]
-    # the published values belong to the paper's vehicle only: recognised by its FEM frequencies
-    paper_like = n_rig == 3 and bool(np.all(np.abs(f_fem / pub.natural_freq["fem"][n_rig:n_pub] - 1) < 1e-3))
-    if not paper_like:
-        n_pub = 0
-
-    def rel(a: float, b: float) -> float:
-        return a / b - 1.0 if b > 0 else float("nan")
-
-    headers = ["mode"]
-    for m in ALL_METHODS:
-        headers += [f"{m} flexlv (Hz)", f"{m} published (Hz)", f"{m} flexlv/published - 1"]
-    rows = []
-    for k in range(n_table):
-        row = [k + 1]
-        for m in ALL_METHODS:
-            f = float(cmp.natural_freq[m][k])
-            p = float(pub.natural_freq[m][k]) if k < n_pub else float("nan")
-            row += [f, p, rel(f, p)]
-        rows.append(row)
-    ratio_headers = ["mode"] + [f"{m} ratio" for m in ALL_METHODS[1:]] + [f"{m} published ratio" for m in ALL_METHODS[1:]]
-    ratio_rows = [[k + 1] + [float(cmp.ratio(m)[k]) for m in ALL_METHODS[1:]]
-                  + [float(pub.ratio(m)[k]) if k < n_pub else float("nan") for m in ALL_METHODS[1:]]
-                  for k in range(n_table)]
-    # table1_frequencies.csv keeps its earlier layout (FEM, then each method and its ratio) for its readers
-    old_headers = ["mode", "FEM (Hz)"]
-    for m in ALL_METHODS[1:]:
-        old_headers += [f"{m} (Hz)", f"{m} ratio"]
-    old_rows = [[k + 1, float(cmp.natural_freq["fem"][k])]
-                + [v for m in ALL_METHODS[1:] for v in (float(cmp.natural_freq[m][k]), float(cmp.ratio(m)[k]))]
-                for k in range(n_table)]
-    _write_csv(folder, "table1_frequencies.csv", old_headers, old_rows)
+    t1 = study.table1
+    h, rows = t1.frequency_ratio_table()
+    _write_csv(folder, "table1_frequencies.csv", h, rows)  # the earlier layout, for its readers
+    headers, rows = t1.table()
     _write_csv(folder, "table1_published.csv", headers, rows)
-    _write_csv(folder, "table1_ratios.csv", ratio_headers, ratio_rows)
-    plots.save(plots.frequency_ratio_figure(cmp, published=pub if paper_like else None), folder / "fig3_frequency_ratio.png")
+    _write_csv(folder, "table1_ratios.csv", *t1.ratio_table())
     rep.h("2. Natural frequencies (Table 1) and frequency ratio (Fig. 3)")
     rep.p("Each model's frequencies from flexlv, the paper's published value, and their relative difference "
           "(NaN for the rigid modes, printed 0 in the paper).")
-    if not paper_like:
+    if t1.note:
+        rep.p(t1.note + ".")
+    if not t1.is_paper_vehicle:
         rep.p("This vehicle is not the paper's (its FEM frequencies differ from the published FEM column by more "
               "than 1e-3): the published columns are left empty (NaN) and the Craig-Bampton scan is omitted.")
     rep.table(headers, rows, digits=10)
-    err_rows = []
-    for m in ALL_METHODS:
-        e_pub = np.abs(cmp.natural_freq[m][n_rig:n_pub] / pub.natural_freq[m][n_rig:n_pub] - 1) \
-            if paper_like else np.array([np.nan])
-        if m == "fem":
-            err_rows.append([m, cmp.dofs[m], float("nan"), float("nan"), "-", float(e_pub.max()),
-                             float(np.median(e_pub))])
-            continue
-        e = np.abs(cmp.ratio(m)[n_rig:] - 1)
-        err_rows.append([m, cmp.dofs[m], float(e.max()), float(np.median(e)), int(np.argmax(e)) + n_rig + 1,
-                         float(e_pub.max()), float(np.median(e_pub))])
-    err_headers = ["method", "DoFs", "max abs(ratio - 1)", "median abs(ratio - 1)", "worst mode",
-                   "max abs(flexlv/published - 1)", "median abs(flexlv/published - 1)"]
-    rep.table(err_headers, err_rows, digits=3)
+    err_rows = t1.error_rows()
+    rep.table(list(t1.ERROR_HEADERS), err_rows, digits=3)
     _write_csv(folder, "frequency_errors.csv", ["method", "dofs", "max_rel_error", "median_rel_error", "worst_mode",
                                                 "max_rel_diff_published", "median_rel_diff_published"], err_rows)
-    rep.img("fig3_frequency_ratio.png", "Fig. 3: omega'/omega_0 of the three synthesis methods (lines: flexlv; "
-            "crosses: published), and zoom.")
-    stage("Table 1 and Fig. 3")
+    for stem, fig in t1.figures().items():
+        figure(stem, fig, "Fig. 3: omega'/omega_0 of the synthesis methods (lines: flexlv"
+               + ("; crosses: published" if t1.is_paper_vehicle else "") + "), and zoom.")
 
-    # the published fixed-interface column: what it is not, and what it is
-    if paper_like:
-        scan = craig_bampton_scan(vehicle, modes=(n_rig + 1, n_pub))
-        _write_csv(folder, "cb_scan.csv", scan.CSV_HEADERS, scan.csv_rows())
-        rep.h("2b. The published fixed-interface column: a scan of Craig-Bampton models")
+    # 2b. the published fixed-interface column: what it is not --------------
+    scan = study.cb_scan
+    rep.h("2b. The published fixed-interface column: a scan of Craig-Bampton models")
+    if not _na(rep, scan):
+        s = scan.scan
+        _write_csv(folder, "cb_scan.csv", s.CSV_HEADERS, s.csv_rows())
         rep.p(f"Every Craig-Bampton model of a grid of retained fixed-interface modes (each booster k1 in "
-              f"{min(scan.booster_grid)}-{max(scan.booster_grid)}, the core k2 in {min(scan.core_grid)}-"
-              f"{max(scan.core_grid)}; {len(scan.rows) // 2} models), in four variants, compared with the published "
-              f"fixed-interface column over modes {scan.modes[0]}-{scan.modes[1]}, with the exact rad/s -> Hz "
+              f"{min(s.booster_grid)}-{max(s.booster_grid)}, the core k2 in {min(s.core_grid)}-"
+              f"{max(s.core_grid)}; {len(s.rows) // 2} models), in {len(CB_VARIANTS)} variants, compared with the "
+              f"published fixed-interface column over modes {s.modes[0]}-{s.modes[1]}, with the exact rad/s -> Hz "
               "conversion and with pi taken as 3.14. Nothing is fitted: each row is a model defined by its counts. "
               "Variants: " + "; ".join(f"{k}: {v[0]}" for k, v in CB_VARIANTS.items()) + ". All rows: cb_scan.csv.")
-        scan_rows = []
-        for variant in CB_VARIANTS:
-            for conv in CB_HZ_CONVERSIONS:
-                for r in scan.best(1, variant=variant, hz_conversion=conv):
-                    scan_rows.append([variant, conv, r.booster_modes, r.core_modes, r.n_dofs, r.max_rel_diff,
-                                      r.median_rel_diff, "best of the grid"])
-        paper_counts = {p.name: p.retained_modes for p in vehicle.parts}
-        k2 = paper_counts.get(vehicle.main_part)
-        k1 = next((c for n, c in paper_counts.items() if n != vehicle.main_part), None)
-        try:
-            r = scan.row("textbook", k1, k2)
-            scan_rows.append(["textbook", r.hz_conversion, r.booster_modes, r.core_modes, r.n_dofs, r.max_rel_diff,
-                              r.median_rel_diff, "the vehicle file's counts (flexlv's fixed-interface model)"])
-        except FlexlvError:
-            pass  # counts outside the grid
-        rep.table(["variant", "Hz conversion", "k1 (booster)", "k2 (core)", "DoFs", "max abs(ours/published - 1)",
-                   "median abs(ours/published - 1)", "row"], scan_rows, digits=3)
-        best = scan.best(1)[0]
-        textbook = scan.best(1, variant="textbook", hz_conversion="2 pi")[0]
+        rep.table(list(scan.HEADERS), scan.best_rows(), digits=3)
+        best, textbook = scan.best, scan.best_textbook
+        at_file = (f", and at the vehicle file's counts the difference reaches {scan.file_counts.max_rel_diff:.3g}"
+                   if scan.file_counts is not None else "")
         rep.p(f"Result: no textbook Craig-Bampton model (hinge boundary) of the grid reproduces the published "
-              f"column: the closest is {textbook.max_rel_diff:.3g} off at its worst mode (k1 = {textbook.booster_modes}, "
-              f"k2 = {textbook.core_modes}), and at the vehicle file's counts the difference reaches "
-              f"{scan_rows[-1][5]:.3g}. The best row of the whole scan is variant {best.variant}, k1 = "
-              f"{best.booster_modes}, k2 = {best.core_modes} ({best.n_dofs} DoFs), Hz conversion {best.hz_conversion}: "
-              f"max difference {best.max_rel_diff:.2g}, median {best.median_rel_diff:.2g}.")
-    stage("Craig-Bampton scan")
+              f"column: the closest is {textbook.max_rel_diff:.3g} off at its worst mode (k1 = "
+              f"{textbook.booster_modes}, k2 = {textbook.core_modes}){at_file}. The best row of the whole scan is "
+              f"variant {best.variant}, k1 = {best.booster_modes}, k2 = {best.core_modes} ({best.n_dofs} DoFs), "
+              f"Hz conversion {best.hz_conversion}: max difference {best.max_rel_diff:.2g}, median "
+              f"{best.median_rel_diff:.2g}.")
 
-    study = convergence_study(vehicle, n_modes=n_table)
-    conv_rows = [[r["method"], " ".join(f"{k}={v}" for k, v in r["retained"].items()), r["dofs"],
-                  r["max_rel_error"], r["median_rel_error"]] for r in study.rows]
-    _write_csv(folder, "convergence.csv", ["method", "retained", "dofs", "max_rel_error", "median_rel_error"], conv_rows)
-    plots.save(plots.convergence_figure(study), folder / "convergence.png")
+    # 3. convergence ----------------------------------------------------------
+    conv = study.convergence
     rep.h("3. Convergence with retained modes")
-    rep.p("Each part keeps the same fraction of its DoFs as component modes; the double-compatible method is "
-          "capped at its largest admissible set (B Psi_d non-singular).")
-    rep.table(["method", "retained", "DoFs", "max rel. error", "median rel. error"], conv_rows, digits=3)
-    rep.img("convergence.png", f"Frequency error over the first {n_table} elastic modes against model size.")
-    stage("convergence study")
+    if not _na(rep, conv):
+        conv_rows = conv.rows()
+        _write_csv(folder, "convergence.csv", list(conv.CSV_HEADERS), conv_rows)
+        rep.p("Each part keeps the same fraction of its DoFs as component modes; the double-compatible method is "
+              "capped at its largest admissible set (B Psi_d non-singular).")
+        for m, why in conv.not_applicable.items():
+            rep.p(f"{m}: not applicable: {why}.")
+        rep.table(list(conv.HEADERS), conv_rows, digits=3)
+        for stem, fig in conv.figures().items():
+            figure(stem, fig, f"Frequency error over the first {conv.n_modes} elastic modes against model size.")
 
-    # 3. Fig. 4 --------------------------------------------------------------
+    # 4. Fig. 4 --------------------------------------------------------------
+    frf = study.frf
     rep.h("4. Frequency responses (Fig. 4)")
-    omega = frequency_grid(0.5, 200.0, 2000)
-    frf_rows = []
-    for output in ("w_cg", "w_nose"):
-        responses, errors = compare_frequency_responses(models, "delta", output, omega, damping=0.02, hinf=hinf)
-        fname = f"fig4_bode_delta_{output}.png"
-        plots.save(plots.bode_figure(responses, "delta", output, errors, 0.02, "m/rad",
-                                     {m: models[m].n_dofs for m in models}), folder / fname)
-        for e in errors:
-            frf_rows.append(["delta", output, e.method, e.peak_normalised_error, e.median_rel_mag_error,
-                             float("nan") if e.hinf_rel is None else e.hinf_rel])
-        rep.img(fname, f"Fig. 4: gimbal angle delta to {output}, flexible plants, 2 % modal damping.")
-    frf_headers = ["input", "output", "method", "peak-normalised error", "median rel. magnitude error", "H-inf relative"]
-    rep.table(frf_headers, frf_rows, digits=3)
-    rep.p("peak-normalised error = max|H - H0| / max|H0| over 0.5-200 Hz; H-inf relative = ||G - G0||_inf / "
-          "||G0||_inf over all frequencies (slycot AB13DD via control.norm).")
-    _write_csv(folder, "frf_errors.csv", frf_headers, frf_rows)
-    stage("Fig. 4 frequency responses")
+    if not _na(rep, frf):
+        for stem, fig in frf.figures().items():
+            output = stem[len(f"fig4_bode_{frf.input}_"):]
+            figure(stem, fig, f"Fig. 4: {frf.input} to {output}, flexible plants, {100 * frf.damping:g} % modal "
+                              "damping.")
+        frf_rows = frf.rows()
+        rep.table(list(frf.HEADERS), frf_rows, digits=3)
+        rep.p(f"peak-normalised error = max|H - H0| / max|H0| over {frf.band_hz[0]:g}-{frf.band_hz[1]:g} Hz "
+              f"({frf.omega.size} frequencies); H-inf relative = ||G - G0||_inf / ||G0||_inf over all frequencies "
+              "(slycot AB13DD via control.norm; NaN when not computed).")
+        _write_csv(folder, "frf_errors.csv", list(frf.HEADERS), frf_rows)
 
-    # 4. trajectory -----------------------------------------------------------
-    traj = ascent(vehicle=vehicle)
-    plots.save(plots.pitch_figure(traj), folder / "fig7_pitch.png")
-    plots.save(plots.flight_angles_figure(traj), folder / "fig9_gamma_delta.png")
-    plots.save(plots.distances_figure(traj), folder / "fig11_distances.png")
-    from .summary import TRAJ_HEADERS, trajectory_rows
-    trows = trajectory_rows(traj, sorted(set(list(vehicle.pitch_program.times_s) + [float(traj.t[-1])])))
-    _write_csv(folder, "trajectory_160s.csv", TRAJ_HEADERS, trows)
+    # 5. trajectory -----------------------------------------------------------
+    from .summary import TRAJ_HEADERS
+    traj = study.trajectory
     rep.h("5. Ascent trajectory (Figs. 7, 9, 11)")
-    p = traj.parameters
-    rep.p(f"Point mass m = {p.mass_kg:g} kg, thrust F = {p.thrust_N:g} N, flat Earth, no drag, "
-          f"g = {p.gravity_m_s2:g} m/s^2 (the paper does not print g).")
-    rep.table(TRAJ_HEADERS, trows)
-    for f, c in (("fig7_pitch.png", "Fig. 7: pitch program."), ("fig9_gamma_delta.png", "Fig. 9: gamma and delta."),
-                 ("fig11_distances.png", "Fig. 11: downrange and altitude.")):
-        rep.img(f, c)
-    stage("trajectory, Figs. 7, 9, 11")
+    if not _na(rep, traj):
+        trows = traj.rows()
+        _write_csv(folder, f"{traj.csv_stem}.csv", TRAJ_HEADERS, trows)
+        p = traj.ascent.parameters
+        rep.p(f"Point mass m = {p.mass_kg:g} kg, thrust F = {p.thrust_N:g} N, flat Earth, no drag, "
+              f"g = {p.gravity_m_s2:g} m/s^2 (the paper does not print g).")
+        rep.table(TRAJ_HEADERS, trows)
+        captions = {"fig7_pitch": "Fig. 7: pitch program.", "fig9_gamma_delta": "Fig. 9: gamma and delta.",
+                    "fig11_distances": "Fig. 11: downrange and altitude."}
+        for stem, fig in traj.figures().items():
+            figure(stem, fig, captions[stem])
 
-    # 5. flight response ------------------------------------------------------
-    responses = {m: flight_response(models[m], traj, solver="modal") for m in ALL_METHODS}
-    plots.save(plots.deflection_figure(responses), folder / "fig10_deflection.png")
-    plots.save(plots.stations_figure(responses["fem"]), folder / "stations.png")
-    from .summary import response_summary
-    sh, srows = response_summary(responses)
-    _write_csv(folder, "peak_deflections.csv", sh, srows)
+    # 6. flight response ------------------------------------------------------
+    fl = study.flight
     rep.h("6. Elastic response in flight (Fig. 10)")
-    rep.p("The thrust of every engine, inclined by delta(t), drives the flexible plant of each model (rigid-body "
-          "motion removed, Eqs. 28-32; 1 % modal damping; 1 ms step, exact modal solver). w_cg is the transverse "
-          "elastic deflection of the core at the mass-centre station z = "
-          f"{vehicle.mass_centre_z_m:.2f} m, relative to the rigid-body (mean-axis) motion. Eq. (27) applied to the "
-          "elastic field, wbar_vehicle, is zero by construction (the elastic field is mass-orthogonal to the rigid "
-          "translation): the mass centre itself follows the point-mass trajectory, and what Fig. 10 can show is "
-          "the structure's deflection at the mass-centre station.")
-    rep.table(sh, srows, digits=4)
-    rep.img("fig10_deflection.png", "Fig. 10: elastic deflection at the mass-centre station, and zoom on [120, 130] s.")
-    rep.img("stations.png", "Elastic deflection at the stations (FEM) and axial shortening of the core.")
-    stage("flight responses, Fig. 10")
+    if not _na(rep, fl):
+        sh, srows = fl.summary()
+        _write_csv(folder, "peak_deflections.csv", sh, srows)
+        main = vehicle.part(vehicle.main_part).name
+        text = (f"The thrust of every engine, inclined by delta(t), drives the flexible plant of each model "
+                f"(rigid-body motion removed, Eqs. 28-32; {100 * fl.damping:g} % modal damping; {fl.dt_s * 1e3:g} ms "
+                f"step, {fl.solver} solver). Outputs: {', '.join(fl.outputs)}.")
+        if "w_cg" in fl.outputs:
+            text += (f" w_cg is the transverse elastic deflection of the {main} at the mass-centre station z = "
+                     f"{vehicle.mass_centre_z_m:.2f} m, relative to the rigid-body (mean-axis) motion.")
+        if "wbar_vehicle" in fl.outputs:
+            text += (" Eq. (27) applied to the elastic field, wbar_vehicle, is zero by construction (the elastic "
+                     "field is mass-orthogonal to the rigid translation): the mass centre itself follows the "
+                     "point-mass trajectory, and what Fig. 10 can show is the structure's deflection at the "
+                     "stations.")
+        rep.p(text)
+        rep.table(sh, srows, digits=4)
+        figs = fl.figures()
+        z0, z1 = fl.zoom_window_s
+        figure("fig10_deflection", figs["fig10_deflection"],
+               f"Fig. 10: elastic deflection {fl.output}, and zoom on [{z0:g}, {z1:g}] s.")
+        figure("stations", figs["stations"], f"Elastic deflection at the stations ({next(iter(fl.responses))}).")
 
     rep.h("7. Software")
     vers = _versions()
@@ -369,4 +325,3 @@ def _build(vehicle, folder: Path, say, hinf: bool) -> None:
     _write_csv(folder, "versions.csv", ["package", "version"], vers)
     (folder / "report.md").write_text(rep.markdown())
     (folder / "report.html").write_text(rep.html(folder))
-    stage("report written")

@@ -1,142 +1,35 @@
-"""Time and frequency responses of the plants.
+"""The elastic response of the vehicle in flight (Fig. 10).
 
-Frequency responses come from python-control's ``frequency_response`` on the
-plants of :mod:`flexlv.plant` and are returned as python-control
-``FrequencyResponseData``; comparison measures between a reduced model and
-the FEM are computed here, the H-infinity norm by python-control/slycot.
+The thrust of every engine, inclined by the gimbal angle delta(t), drives the
+flexible plant of a structural model (rigid-body motion removed, Eqs.
+28-32).  delta(t) is the trajectory's ``theta - gamma``, or a history the
+user gives (a closed-loop gimbal angle, say); a thrust history can be given
+instead.  The exact modal recurrence (:func:`~flexlv.modal_response.modal_forced_response`)
+is the default solver, python-control's ``forced_response`` the second route.
+
+The FRF comparison that used to live here is :mod:`flexlv.frf`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
 
 import control
 import numpy as np
 
-from .errors import FlexlvError
-from .plant import modal_plant
+from .errors import FlexlvError, check_time_grid
+# re-exported for one release: the FRF comparison moved to flexlv.frf (import it from there)
+from .frf import FrfError, compare_frequency_responses, frf_error, frequency_grid  # noqa: F401
+from .frf import SOLVERS, check_solver
 
-__all__ = ["frequency_grid", "FrfError", "frf_error", "compare_frequency_responses"]
+__all__ = ["flight_response", "thrust_inputs", "flight_time_grid", "inertia_relief_static_response",
+           "DEFAULT_FLIGHT_DT_S", "SOLVERS"]
 
-
-def frequency_grid(fmin_hz: float = 0.5, fmax_hz: float = 200.0, n_freq: int = 2000) -> np.ndarray:
-    """Log-spaced circular frequencies (rad/s) from ``fmin_hz`` to ``fmax_hz``."""
-    for name, v in (("fmin", fmin_hz), ("fmax", fmax_hz)):
-        if not np.isfinite(v) or v <= 0:
-            raise FlexlvError(f"{name} must be a positive frequency in Hz, got {v!r}")
-    if not fmin_hz < fmax_hz:
-        raise FlexlvError(f"fmin ({fmin_hz:g} Hz) must be below fmax ({fmax_hz:g} Hz)")
-    if isinstance(n_freq, bool) or not isinstance(n_freq, (int, np.integer)) or n_freq < 2:
-        raise FlexlvError(f"number of frequencies must be an integer >= 2, got {n_freq!r}")
-    return 2 * np.pi * np.logspace(np.log10(fmin_hz), np.log10(fmax_hz), int(n_freq))
-
-
-@dataclass(frozen=True)
-class FrfError:
-    """Error measures of a reduced model's FRF against the FEM's on one path.
-
-    Attributes
-    ----------
-    peak_normalised_error : float
-        ``max_w |H(w) - H0(w)| / max_w |H0(w)|`` over the band: the complex
-        error relative to the FEM's peak (robust at anti-resonances).
-    median_rel_mag_error : float
-        Median over the band of ``| |H| - |H0| | / |H0|``.
-    hinf_diff : float or None
-        H-infinity norm of the difference system (whole frequency axis,
-        slycot AB13DD through ``control.norm``), in the path's units.
-    hinf_rel : float or None
-        ``hinf_diff / ||G0||_inf``.
-    """
-
-    method: str
-    peak_normalised_error: float
-    median_rel_mag_error: float
-    hinf_diff: float | None
-    hinf_rel: float | None
-
-
-def frf_error(ref: control.FrequencyResponseData, other: control.FrequencyResponseData, method: str,
-              ref_sys: control.StateSpace | None = None, sys: control.StateSpace | None = None,
-              ref_hinf: float | None = None) -> FrfError:
-    """Compare ``other`` with the reference FRF (same frequency grid).
-
-    ``ref_hinf`` (the reference's own H-infinity norm) is computed when not given.
-    """
-    H0 = np.asarray(ref.complex).ravel()
-    H = np.asarray(other.complex).ravel()
-    if H.shape != H0.shape:
-        raise FlexlvError("FRFs to compare must be on the same frequency grid")
-    peak = np.abs(H - H0).max() / np.abs(H0).max()
-    med = float(np.median(np.abs(np.abs(H) - np.abs(H0)) / np.abs(H0)))
-    hd = hr = None
-    if ref_sys is not None and sys is not None:
-        hd = float(control.norm(sys - ref_sys, p="inf"))
-        hr = hd / (ref_hinf if ref_hinf is not None else float(control.norm(ref_sys, p="inf")))
-    return FrfError(method, float(peak), med, hd, hr)
-
-
-def compare_frequency_responses(models: dict, input: str, output: str, omega: np.ndarray,
-                                damping=0.02, hinf: bool = True, solver: str = "modal"):
-    """FRFs of every model on one path, and each reduced model's error against the FEM.
-
-    Parameters
-    ----------
-    models : dict
-        Method -> structural model; must contain ``"fem"`` to compute errors.
-    input, output : str
-        Signal names as in :func:`flexlv.plant` (``w_z30.5`` is accepted and
-        named ``w_z30p5`` in the responses).
-    omega : ndarray
-        Frequencies (rad/s).
-    damping : float
-        Modal damping ratio of the flexible plants.
-    hinf : bool
-        Also compute the H-infinity norms (slycot; about a second per model).
-    solver : {"modal", "python-control"}
-        Modal superposition (:func:`~flexlv.modal_response.modal_frf`,
-        default) or python-control's ``frequency_response`` on the plant.
-
-    Returns
-    -------
-    responses : dict
-        Method -> ``control.FrequencyResponseData``.
-    errors : list of FrfError
-    """
-    from .modal_response import modal_frf
-    if solver not in ("modal", "python-control"):
-        raise FlexlvError(f"solver must be 'modal' or 'python-control', got {solver!r}")
-    systems, responses = {}, {}
-    for m, model in models.items():
-        mp = modal_plant(model, [input], [output], damping, rigid_body=False, minimal=True)
-        systems[m] = mp.to_statespace(name=m)
-        if solver == "modal":
-            responses[m] = control.FrequencyResponseData(modal_frf(mp, omega), omega, name=m,
-                                                         inputs=list(mp.input_names), outputs=list(mp.output_names))
-        else:
-            responses[m] = control.frequency_response(systems[m], omega)
-    errors = []
-    if "fem" in models:
-        ref_hinf = float(control.norm(systems["fem"], p="inf")) if hinf else None
-        for m in models:
-            if m == "fem":
-                continue
-            errors.append(frf_error(responses["fem"], responses[m], m,
-                                    systems["fem"] if hinf else None, systems[m] if hinf else None, ref_hinf))
-    return responses, errors
-
-
-# ------------------------------------------------------------------ flight
 #: Default time step of the flight response (s): 10 samples per period up to
 #: 100 Hz.  The integration itself is exact for the piecewise-linear thrust
 #: (first-order hold) at any step, so modes above that are not integrated with
 #: error -- only sampled coarsely.
 DEFAULT_FLIGHT_DT_S = 1e-3
-#: Default modal damping ratio of the flight response.
-DEFAULT_FLIGHT_DAMPING = 0.01
-#: Default outputs of the flight response.
-FLIGHT_OUTPUTS = ("w_cg", "w_nose", "w_joint_lower", "w_joint_upper", "w_gimbal",
-                  "u_nose", "u_gimbal", "wbar_vehicle")
 
 
 def thrust_inputs(vehicle, delta: np.ndarray, small_angle: bool = False) -> tuple[np.ndarray, tuple[str, ...]]:
@@ -145,6 +38,14 @@ def thrust_inputs(vehicle, delta: np.ndarray, small_angle: bool = False) -> tupl
     Every engine is inclined by ``delta`` (rad): transverse ``F sin(delta)``,
     axial ``F cos(delta)`` (``small_angle``: ``F delta`` and ``F``).
 
+    Parameters
+    ----------
+    vehicle : Vehicle
+    delta : ndarray
+        Gimbal angle (rad).
+    small_angle : bool
+        Linearised components.
+
     Returns
     -------
     U : ndarray, shape (2 * n_engines, n_times)
@@ -152,6 +53,7 @@ def thrust_inputs(vehicle, delta: np.ndarray, small_angle: bool = False) -> tupl
     names : tuple of str
     """
     rows, names = [], []
+    delta = np.asarray(delta, dtype=float)
     s = delta if small_angle else np.sin(delta)
     c = np.ones_like(delta) if small_angle else np.cos(delta)
     for e in vehicle.engines:
@@ -170,60 +72,133 @@ def flight_time_grid(t_final_s: float, dt_s: float = DEFAULT_FLIGHT_DT_S) -> np.
     return np.linspace(0.0, n * dt_s, n + 1)
 
 
-def flight_response(model, trajectory=None, dt_s: float = DEFAULT_FLIGHT_DT_S,
-                    damping=DEFAULT_FLIGHT_DAMPING, outputs=FLIGHT_OUTPUTS, solver: str = "forced_response",
-                    small_angle: bool = False, t_final_s: float | None = None) -> control.TimeResponseData:
-    """Elastic response of the vehicle to the thrust program of the ascent.
+def _history(name: str, values, n_times: int) -> np.ndarray:
+    a = np.asarray(values, dtype=float)
+    if a.shape != (n_times,):
+        raise FlexlvError(f"{name} must be a 1-D history with one value per time sample ({n_times}), "
+                          f"got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise FlexlvError(f"{name} has non-finite values; give finite numbers")
+    return a
 
-    The thrust of every engine is applied with its true inclination delta(t)
-    of the trajectory (``F sin(delta)``, ``F cos(delta)``) to the flexible
-    plant (rigid-body motion removed, Eqs. 28-32) of ``model``.
+
+def _thrust_history(model, thrust, T: np.ndarray) -> tuple[np.ndarray, tuple[str, ...]]:
+    """(U, names) of a thrust history: rows of thrust_inputs' names, or a mapping name -> history (N)."""
+    _, all_names = thrust_inputs(model.vehicle, np.zeros(1))
+    if isinstance(thrust, Mapping):
+        names = tuple(thrust)
+        for n in names:
+            if n not in all_names:
+                raise FlexlvError(f"thrust names unknown input {n!r}; the thrust inputs are "
+                                  f"{', '.join(all_names) or '(none: the vehicle has no engines)'}")
+        if not names:
+            raise FlexlvError("thrust is empty; give at least one thrust input history")
+        return np.array([_history(f"thrust[{n!r}]", thrust[n], T.size) for n in names]), names
+    U = np.atleast_2d(np.asarray(thrust, dtype=float))
+    if U.shape != (len(all_names), T.size):
+        raise FlexlvError(f"thrust must have shape (n_thrust_inputs, n_times) = ({len(all_names)}, {T.size}) "
+                          f"with rows {', '.join(all_names)} (N), got {U.shape}; or give a mapping name -> history")
+    if not np.all(np.isfinite(U)):
+        raise FlexlvError("thrust has non-finite values; give finite numbers")
+    return U, all_names
+
+
+def flight_response(model, trajectory=None, dt_s: float = DEFAULT_FLIGHT_DT_S, damping=None, outputs=None,
+                    solver: str = "modal", small_angle: bool = False, t_final_s: float | None = None, *,
+                    delta=None, thrust=None, time=None) -> control.TimeResponseData:
+    """Elastic response of the vehicle to its thrust in flight.
+
+    The thrust of every engine, inclined by the gimbal angle delta(t)
+    (``F sin(delta)``, ``F cos(delta)``), drives the flexible plant
+    (rigid-body motion removed, Eqs. 28-32) of ``model``.  delta(t) is, by
+    default, the trajectory's ``theta - gamma``; give ``delta`` (with its
+    ``time``) to use your own, or ``thrust`` to give the thrust components
+    themselves.
 
     Parameters
     ----------
     model : StructuralModel
         FEM or reduced model.
     trajectory : Ascent, optional
+        Source of delta(t) when neither ``delta`` nor ``thrust`` is given.
         Default: :func:`flexlv.ascent` of the model's vehicle.  It is
         re-evaluated on the response grid.
     dt_s : float
-        Time step (s); default 1 ms (see :data:`DEFAULT_FLIGHT_DT_S`).
+        Time step (s) of the trajectory route; default 1 ms
+        (:data:`DEFAULT_FLIGHT_DT_S`).
     damping : float, sequence, Rayleigh or None
-        Modal damping of the elastic modes (default 1 %).
-    outputs : sequence of str
-        Plant outputs (default: transverse deflection at the mass-centre
-        station, nose, joints and gimbal, axial displacement at nose and
-        gimbal, and the mass-weighted mean ``wbar_vehicle`` of Eq. 27).
-    solver : {"forced_response", "modal"}
-        python-control's ``forced_response`` on the state-space plant, or
-        the exact modal recurrence (:func:`modal_forced_response`).
+        Modal damping of the elastic modes (default: the vehicle's
+        ``study_settings().flight_damping``).
+    outputs : sequence of str, optional
+        Plant outputs (default: the vehicle's ``study_settings().flight_outputs``).
+    solver : {"modal", "python-control"}
+        The exact modal recurrence (:func:`~flexlv.modal_response.modal_forced_response`,
+        default) or python-control's ``forced_response`` on the state-space
+        plant; ``"forced_response"`` is accepted as an alias of
+        ``"python-control"`` (the names of :data:`~flexlv.frf.SOLVERS`).
     small_angle : bool
         Linearised thrust components (``F delta``, ``F``).
     t_final_s : float, optional
-        End time (default: end of the trajectory).
+        End time of the trajectory route (default: end of the trajectory).
+    delta : array_like, optional
+        Your gimbal-angle history (rad), one value per sample of ``time``.
+    thrust : array_like or mapping, optional
+        Your thrust history (N): an array with one row per thrust input of
+        :func:`thrust_inputs` (``F1_lat, F1_ax, ...``), or a mapping from
+        some of those names to histories.  Exclusive with ``delta``.
+    time : array_like, optional
+        Time grid (s) of ``delta`` or ``thrust`` (required with them;
+        uniform for the modal solver).
 
     Returns
     -------
     control.TimeResponseData
-        Named outputs (m), inputs = the six thrust components (N).
+        Named outputs (m), inputs = the thrust components (N).
+
+    Raises
+    ------
+    FlexlvError
+        For an unknown solver, a bad grid or history, or a vehicle without
+        engines (no thrust to apply).
     """
     from .trajectory import ascent
-    if trajectory is None:
-        trajectory = ascent(vehicle=model.vehicle)
-    t_end = float(trajectory.t[-1]) if t_final_s is None else float(t_final_s)
-    T = flight_time_grid(t_end, dt_s)
-    traj = ascent(T, vehicle=model.vehicle, **{
-        "mass_kg": trajectory.parameters.mass_kg, "thrust_N": trajectory.parameters.thrust_N,
-        "gravity_m_s2": trajectory.parameters.gravity_m_s2, "pitch_program": trajectory.parameters.pitch_program})
-    U, names = thrust_inputs(model.vehicle, traj.delta, small_angle)
+    solver = check_solver(solver)
+    vehicle = model.vehicle
+    if not vehicle.engines:
+        raise FlexlvError(f"vehicle {vehicle.name!r} has no engines: there is no thrust to drive the flight "
+                          f"response; add [[engines]] to the vehicle file")
+    settings = vehicle.study_settings()
+    outputs = list(settings.flight_outputs if outputs is None else outputs)
+    damping = settings.flight_damping if damping is None else damping
+    if delta is not None or thrust is not None:
+        if delta is not None and thrust is not None:
+            raise FlexlvError("give delta or thrust, not both")
+        if trajectory is not None:
+            raise FlexlvError("give a trajectory or your own delta/thrust history, not both")
+        if time is None:
+            raise FlexlvError("delta and thrust need their time grid: pass time=... (s)")
+        T = check_time_grid(np.asarray(time, dtype=float), "time")
+        if delta is not None:
+            U, names = thrust_inputs(vehicle, _history("delta", delta, T.size), small_angle)
+        else:
+            U, names = _thrust_history(model, thrust, T)
+    else:
+        if time is not None:
+            raise FlexlvError("time is the grid of your delta or thrust; the trajectory route takes dt_s")
+        if trajectory is None:
+            trajectory = ascent(vehicle=vehicle)
+        t_end = float(trajectory.t[-1]) if t_final_s is None else float(t_final_s)
+        T = flight_time_grid(t_end, dt_s)
+        p = trajectory.parameters
+        traj = ascent(T, vehicle=vehicle, mass_kg=p.mass_kg, thrust_N=p.thrust_N, gravity_m_s2=p.gravity_m_s2,
+                      pitch_program=p.pitch_program)
+        U, names = thrust_inputs(vehicle, traj.delta, small_angle)
     if solver == "modal":
         from .modal_response import modal_forced_response
-        return modal_forced_response(model, T, U, inputs=list(names), outputs=list(outputs), damping=damping,
+        return modal_forced_response(model, T, U, inputs=list(names), outputs=outputs, damping=damping,
                                      rigid_body=False)
-    if solver != "forced_response":
-        raise FlexlvError(f"solver must be 'forced_response' or 'modal', got {solver!r}")
     from .plant import plant
-    sys = plant(model, inputs=list(names), outputs=list(outputs), damping=damping, rigid_body=False)
+    sys = plant(model, inputs=list(names), outputs=outputs, damping=damping, rigid_body=False)
     return control.forced_response(sys, T, U)
 
 

@@ -7,8 +7,23 @@ import numpy as np
 __all__ = ["TRAJ_HEADERS", "trajectory_rows", "response_summary"]
 
 
-def trajectory_rows(traj, times=(0.0, 7.0, 87.0, 160.0)) -> list[list[float]]:
-    """Trajectory state at the given times (rows under :data:`TRAJ_HEADERS`; km and deg)."""
+def trajectory_rows(traj, times=None) -> list[list[float]]:
+    """Trajectory state at the given times (rows under :data:`TRAJ_HEADERS`; km and deg).
+
+    Parameters
+    ----------
+    traj : Ascent
+    times : sequence of float, optional
+        Times (s); each row is the nearest sample.  Default: the breakpoints
+        of the trajectory's pitch program and its last sample.  Times outside
+        the trajectory are skipped.
+
+    Returns
+    -------
+    list of list of float
+    """
+    if times is None:
+        times = sorted(set(float(t) for t in traj.parameters.pitch_program.times_s) | {float(traj.t[-1])})
     rows = []
     for t in times:
         if t < traj.t[0] or t > traj.t[-1]:
@@ -25,7 +40,22 @@ TRAJ_HEADERS = ["t (s)", "x (km)", "y (km)", "speed (m/s)", "theta (deg)", "gamm
 
 
 def response_summary(responses: dict, reference: str = "fem"):
-    """Peak elastic deflections per model, and each model's error against the reference."""
+    """Peak elastic deflections per model, and each model's error against the reference.
+
+    Parameters
+    ----------
+    responses : dict
+        Method -> ``control.TimeResponseData`` (outputs in m).
+    reference : str
+        Method whose response is the reference of the errors.
+
+    Returns
+    -------
+    headers : list of str
+    rows : list of list
+        ``method, output, peak abs (mm), signed peak (mm), max error / reference peak``
+        (NaN for the reference and for outputs that are zero by construction).
+    """
     rows = []
     ref = responses.get(reference)
     for m, r in responses.items():

@@ -29,7 +29,8 @@ class ClosedLoopFlight:
         Gimbal angle (rad).
     deflections : control.TimeResponseData
         Elastic response of the flexible plant (rigid motion removed) to the
-        thrust components of ``delta`` (m; outputs by name).
+        thrust components of ``delta`` (:func:`flexlv.response.flight_response`
+        with ``delta=``; m, the vehicle's ``study_settings().flight_outputs`` by name).
     iteration_changes : tuple of float
         Largest change of the gimbal nonlinearity ``sin(delta) - delta`` (rad)
         in each fixed-point pass: it must fall.
@@ -98,7 +99,7 @@ def closed_loop_flight(model: StructuralModel, autopilot: Autopilot, plant: Pitc
     -------
     ClosedLoopFlight
     """
-    from ..response import flight_response, flight_time_grid, thrust_inputs
+    from ..response import flight_response, flight_time_grid
     from ..trajectory import ascent, pitch_angle
     for f in autopilot.filters:
         if f.freq_hz >= 0.5 / dt_s:
@@ -125,9 +126,7 @@ def closed_loop_flight(model: StructuralModel, autopilot: Autopilot, plant: Pitc
         history.append(float(np.abs(new_nl - nl).max()))
         nl = new_nl
     theta = r.outputs["theta_s"]
-    U, names = thrust_inputs(model.vehicle, delta)
-    from ..modal_response import modal_forced_response
-    from ..response import FLIGHT_OUTPUTS
-    defl = modal_forced_response(model, T, U, inputs=list(names), outputs=list(FLIGHT_OUTPUTS),
-                                 damping=float(plant.modal.damping_ratio[1]), rigid_body=False)
+    # the elastic deflections: the flight response to this delta(t), outputs from the vehicle's study
+    defl = flight_response(model, delta=delta, time=T, damping=float(plant.modal.damping_ratio[1]),
+                           outputs=model.vehicle.study_settings().flight_outputs, solver="modal")
     return ClosedLoopFlight(T, theta_cmd, np.asarray(theta), np.asarray(delta), defl, tuple(history))

@@ -1,5 +1,9 @@
 """Studies: each a function returning a typed result with ``to_json()`` (and figures where it has some)."""
 
 from .attitude import AttitudeStudy, RobustnessCase, attitude_study, robustness_sweep
+from .paper import (CBScanResult, ConvergenceResult, FlightResult, FrequencyTable, FrfComparison, ModelSizes,
+                    NotApplicable, PaperStudy, TrajectoryResult, paper_study)
 
-__all__ = ["AttitudeStudy", "RobustnessCase", "attitude_study", "robustness_sweep"]
+__all__ = ["AttitudeStudy", "RobustnessCase", "attitude_study", "robustness_sweep",
+           "PaperStudy", "paper_study", "NotApplicable", "ModelSizes", "FrequencyTable", "ConvergenceResult",
+           "CBScanResult", "FrfComparison", "TrajectoryResult", "FlightResult"]
