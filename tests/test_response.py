@@ -75,14 +75,85 @@ def test_reduced_models_follow_the_fem(fem, reduced):
     assert np.abs(ref.outputs[k]).max() == pytest.approx(0.010470, rel=1e-3)
 
 
-def test_forced_response_and_modal_solver_agree(reduced, short_traj):
+@pytest.mark.parametrize("name", ["python-control", "forced_response"])  # the second is the old alias
+def test_python_control_and_modal_solver_agree(reduced, short_traj, name):
     model = reduced["double-compatible"]
-    a = flight_response(model, short_traj, dt_s=2e-3, solver="forced_response", t_final_s=10.0)
+    a = flight_response(model, short_traj, dt_s=2e-3, solver=name, t_final_s=10.0)
     b = flight_response(model, short_traj, dt_s=2e-3, solver="modal", t_final_s=10.0)
     assert isinstance(a, control.TimeResponseData) and isinstance(b, control.TimeResponseData)
     assert list(a.output_labels) == list(b.output_labels)
     scale = np.abs(a.outputs).max(axis=1, keepdims=True)
-    assert np.all(np.abs(a.outputs - b.outputs) <= 1e-8 * scale + 1e-15)
+    assert np.all(np.abs(a.outputs - b.outputs) <= 3e-13 * scale + 1e-18)  # observed 2.7e-14 relative
+
+
+def test_user_delta_equals_the_trajectory_route_exactly(reduced, short_traj):
+    # second route: the trajectory's own delta(t), given by hand on the response grid
+    model = reduced["double-compatible"]
+    ref = flight_response(model, short_traj, dt_s=2e-3, t_final_s=10.0)
+    T = flight_time_grid(10.0, 2e-3)
+    p = short_traj.parameters
+    traj = ascent(T, vehicle=model.vehicle, mass_kg=p.mass_kg, thrust_N=p.thrust_N, gravity_m_s2=p.gravity_m_s2,
+                  pitch_program=p.pitch_program)
+    mine = flight_response(model, delta=traj.delta, time=T)
+    assert np.array_equal(mine.time, ref.time) and np.array_equal(mine.outputs, ref.outputs)
+    assert list(mine.output_labels) == list(model.vehicle.study_settings().flight_outputs)
+    # the same thrust given as components: as an array, and as a mapping in another order
+    U, names = thrust_inputs(model.vehicle, traj.delta)
+    assert np.array_equal(flight_response(model, thrust=U, time=T).outputs, ref.outputs)
+    by_name = {n: U[k] for k, n in reversed(list(enumerate(names)))}
+    r = flight_response(model, thrust=by_name, time=T, solver="python-control")
+    assert list(r.input_labels) == list(reversed(names))
+    assert np.abs(r.outputs - ref.outputs).max() <= 3e-13 * np.abs(ref.outputs).max()  # observed 2.6e-14
+
+
+def test_thrust_history_of_some_inputs_is_linear(reduced):
+    # superposition: the response to F2_lat alone plus the response to F1_lat alone = both together
+    model = reduced["double-compatible"]
+    T = flight_time_grid(2.0, 1e-3)
+    f1, f2 = 1e5 * np.sin(3 * T), 2e5 * T
+    a = flight_response(model, thrust={"F1_lat": f1}, time=T, outputs=["w_cg", "w_nose"])
+    b = flight_response(model, thrust={"F2_lat": f2}, time=T, outputs=["w_cg", "w_nose"])
+    c = flight_response(model, thrust={"F1_lat": f1, "F2_lat": f2}, time=T, outputs=["w_cg", "w_nose"])
+    assert np.abs(a.outputs + b.outputs - c.outputs).max() < 1e-12 * np.abs(c.outputs).max()  # observed 1e-13
+
+
+def test_closed_loop_deflections_are_the_flight_response_of_their_delta(reduced):
+    # the closed-loop flight's deflections: the earlier route (modal_forced_response on the thrust of delta),
+    # written here, against what closed_loop_flight returns (now flight_response(delta=...))
+    from flexlv.attitude import design_autopilot, pitch_plant
+    from flexlv.autopilot.closed_loop import closed_loop_flight
+    from flexlv.modal_response import modal_forced_response
+    model = reduced["double-compatible"]
+    p = pitch_plant(model, 15.0)
+    traj = ascent(np.linspace(0.0, 20.0, 201), vehicle=model.vehicle)
+    r = closed_loop_flight(model, design_autopilot(p), p, traj, dt_s=5e-3)
+    U, names = thrust_inputs(model.vehicle, r.delta)
+    outs = list(model.vehicle.study_settings().flight_outputs)
+    old = modal_forced_response(model, r.time, U, inputs=list(names), outputs=outs,
+                                damping=float(p.modal.damping_ratio[1]), rigid_body=False)
+    assert list(r.deflections.output_labels) == outs
+    assert np.array_equal(r.deflections.outputs, old.outputs)
+
+
+def test_bad_histories_are_refused(reduced):
+    model = reduced["double-compatible"]
+    T = flight_time_grid(1.0, 1e-2)
+    with pytest.raises(FlexlvError, match="pass time="):
+        flight_response(model, delta=np.zeros(T.size))
+    with pytest.raises(FlexlvError, match="not both"):
+        flight_response(model, delta=np.zeros(T.size), thrust=np.zeros((6, T.size)), time=T)
+    with pytest.raises(FlexlvError, match="one value per time sample"):
+        flight_response(model, delta=np.zeros(T.size - 1), time=T)
+    with pytest.raises(FlexlvError, match=r"shape \(n_thrust_inputs, n_times\) = \(6, 101\)"):
+        flight_response(model, thrust=np.zeros((2, T.size)), time=T)
+    with pytest.raises(FlexlvError, match="unknown input 'F9_lat'.*F1_lat"):
+        flight_response(model, thrust={"F9_lat": np.zeros(T.size)}, time=T)
+    with pytest.raises(FlexlvError, match="non-finite"):
+        flight_response(model, delta=np.full(T.size, np.nan), time=T)
+    with pytest.raises(FlexlvError, match="strictly increasing"):
+        flight_response(model, delta=np.zeros(3), time=[0.0, 0.2, 0.1])
+    with pytest.raises(FlexlvError, match="'modal', 'python-control'"):
+        flight_response(model, delta=np.zeros(T.size), time=T, solver="euler")
 
 
 def test_time_step_and_damping_are_parameters(reduced, short_traj):
