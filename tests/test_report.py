@@ -84,8 +84,9 @@ def test_foreign_folder_and_unwritable_target_are_refused(tmp_path):
             reproduce(flexlv.paper_vehicle(), ro / "report")
     f = tmp_path / "file"
     f.write_text("x")
-    with pytest.raises(FlexlvError, match="exists and is not a folder"):
+    with pytest.raises(FlexlvError, match="exists and is not a folder") as err:
         reproduce(flexlv.paper_vehicle(), f)
+    assert "--" not in str(err.value)  # a library error: no CLI option names
     with pytest.raises(FlexlvError, match="cannot write into"):
         reproduce(flexlv.paper_vehicle(), f / "sub" / "report")
 
