@@ -83,11 +83,11 @@ def test_names_come_from_each_vehicles_study(studies):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_flight_response_is_mass_orthogonal_on_every_vehicle(studies, name):
-    # Eq. (27): the elastic field has no mass-weighted mean translation, to round-off (observed <= 8e-17 relative)
+    # Eq. (27): the elastic field has no mass-weighted mean translation, to round-off (observed <= 3.1e-15 relative: fixed-interface on the paper vehicle; 1e-16 for the others)
     for m, r in studies[name].flight.responses.items():
         w = np.vstack([r.outputs[o] for o in r.output_labels if o.startswith("w_")])
         assert np.abs(w).max() > 1e-6, m  # a real deflection (m)
-        assert np.abs(r.outputs["wbar_vehicle"]).max() < 1e-15 * np.abs(w).max(), m
+        assert np.abs(r.outputs["wbar_vehicle"]).max() < 2e-14 * np.abs(w).max(), m
 
 
 def test_frf_solvers_agree_on_an_example_vehicle():

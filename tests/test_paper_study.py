@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import flexlv
-from flexlv import FlexlvError, StudySettings
+from flexlv import FlexlvError
 from flexlv.published import paper_table1
 from flexlv.studies import paper
 

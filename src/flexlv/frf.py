@@ -30,6 +30,14 @@ SOLVER_ALIASES = {"forced_response": "python-control"}
 def check_solver(solver: str) -> str:
     """The canonical name of ``solver`` (one of :data:`SOLVERS`; ``"forced_response"`` is an alias).
 
+    Parameters
+    ----------
+    solver : str
+
+    Returns
+    -------
+    str
+
     Raises
     ------
     FlexlvError

@@ -14,15 +14,12 @@ from __future__ import annotations
 import base64
 import html
 import platform
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
-
-from .errors import FlexlvError
 
 __all__ = ["reproduce", "Report"]
 
@@ -40,16 +37,46 @@ class Report:
     blocks: list = field(default_factory=list)
 
     def h(self, text: str, level: int = 2):
+        """Add a heading.
+
+        Parameters
+        ----------
+        text : str
+        level : int
+            Heading level (2: a section).
+        """
         self.blocks.append(("h", level, text))
 
     def p(self, text: str):
+        """Add a paragraph.
+
+        Parameters
+        ----------
+        text : str
+        """
         self.blocks.append(("p", text))
 
     def table(self, headers, rows, digits: int = 6):
+        """Add a table; numbers are formatted to ``digits`` significant figures.
+
+        Parameters
+        ----------
+        headers : sequence of str
+        rows : sequence of sequence
+        digits : int
+        """
         from .tables import fmt
         self.blocks.append(("table", list(headers), [[fmt(v, digits) for v in r] for r in rows]))
 
     def img(self, filename: str, caption: str):
+        """Add a figure already written into the report folder.
+
+        Parameters
+        ----------
+        filename : str
+            PNG file name inside the report folder.
+        caption : str
+        """
         self.blocks.append(("img", filename, caption))
 
     def markdown(self) -> str:
@@ -69,6 +96,13 @@ class Report:
         return "\n".join(out)
 
     def html(self, folder: Path) -> str:
+        """The report as one self-contained HTML page (figures inlined as base64 PNG).
+
+        Parameters
+        ----------
+        folder : Path
+            The folder holding the figures.
+        """
         body = [f"<h1>{html.escape(self.title)}</h1>"]
         for b in self.blocks:
             if b[0] == "h":

@@ -63,7 +63,19 @@ def thrust_inputs(vehicle, delta: np.ndarray, small_angle: bool = False) -> tupl
 
 
 def flight_time_grid(t_final_s: float, dt_s: float = DEFAULT_FLIGHT_DT_S) -> np.ndarray:
-    """Uniform grid 0..t_final with step dt (s)."""
+    """Uniform grid 0..t_final with step dt (s).
+
+    Parameters
+    ----------
+    t_final_s : float
+        End time (s), rounded to a whole number of steps.
+    dt_s : float
+        Time step (s).
+
+    Returns
+    -------
+    ndarray
+    """
     if not np.isfinite(dt_s) or dt_s <= 0:
         raise FlexlvError(f"time step must be positive, got {dt_s!r} s")
     if not np.isfinite(t_final_s) or t_final_s <= 0:

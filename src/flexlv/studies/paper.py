@@ -152,6 +152,18 @@ def table_modes(vehicle, model_sizes: ModelSizes) -> tuple[int, str | None]:
     The vehicle's ``study_settings().n_modes`` if given, else
     ``min(DEFAULT_TABLE_MODES, n_dofs of the smallest model)``; never more
     than the smallest model has.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    model_sizes : ModelSizes
+        Its models (:func:`models`).
+
+    Returns
+    -------
+    n_modes : int
+    note : str or None
+        Why the study's count was capped, if it was.
     """
     smallest = min(mdl.n_dofs for mdl in model_sizes.models.values())
     asked = vehicle.study_settings().n_modes
@@ -523,6 +535,12 @@ class FrfComparison:
                 for o in self.outputs for e in self.errors[o]]
 
     def figure_stem(self, output: str) -> str:
+        """File stem of the Bode figure of ``output``.
+
+        Parameters
+        ----------
+        output : str
+        """
         return f"fig4_bode_{self.input}_{output}"
 
     def to_json(self) -> dict:
