@@ -218,7 +218,8 @@ def _render(study, vehicle, folder: Path) -> None:
         plots.save(fig, folder / f"{stem}.png")
         rep.img(f"{stem}.png", caption)
 
-    rep = Report(f"flexlv: the strap-on launch vehicle paper rebuilt ({vehicle.name})")
+    rep = Report(f"flexlv: the strap-on launch vehicle paper rebuilt ({vehicle.name})" if study.table1.is_paper_vehicle
+                 else f"flexlv: the strap-on launch vehicle paper's studies on {vehicle.name}")
     pub = paper_table1()
     rep.p("Every number and figure below was computed by flexlv when this report was written, and set beside "
           f"the paper's published values where the paper prints them ({pub.source}). The FEM of this toolbox "
