@@ -387,10 +387,10 @@ def convergence(vehicle, n_modes: int, methods=None) -> ConvergenceResult | NotA
         A method whose study raises on this vehicle is left out, with the
         reason in ``not_applicable``.
     """
-    from ..cms.common import METHODS
+    from ..cms.reduce import ALL_METHODS
     from ..comparison import ConvergenceStudy, convergence_study
     rows, skipped = [], {}
-    for m in (METHODS if methods is None else methods):
+    for m in ([m for m in ALL_METHODS if m != "fem"] if methods is None else methods):
         try:
             rows += convergence_study(vehicle, n_modes=n_modes, methods=(m,)).rows
         except FlexlvError as e:
