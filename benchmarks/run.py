@@ -73,15 +73,15 @@ def case_reductions(repeat):
 def flight_inputs(T):
     import flexlv
     from flexlv.response import thrust_inputs
-    tr = flexlv.ascent(T)
+    tr = flexlv.ascent(T, vehicle=flexlv.paper_vehicle())
     return thrust_inputs(flexlv.paper_vehicle(), tr.delta)
 
 
 def case_time(method, repeat):
     import control
     import flexlv
-    from flexlv.response import FLIGHT_OUTPUTS
     v = flexlv.paper_vehicle()
+    FLIGHT_OUTPUTS = v.study_settings().flight_outputs
     model = flexlv.fem_model(v) if method == "fem" else flexlv.reduce(v, method)
     T = np.linspace(0.0, 160.0, 160001)
     U, names = flight_inputs(T)
@@ -97,8 +97,8 @@ def case_time(method, repeat):
 def case_frf(method, repeat):
     import control
     import flexlv
-    from flexlv.response import FLIGHT_OUTPUTS
     v = flexlv.paper_vehicle()
+    FLIGHT_OUTPUTS = v.study_settings().flight_outputs
     model = flexlv.fem_model(v) if method == "fem" else flexlv.reduce(v, method)
     omega = 2 * np.pi * np.logspace(np.log10(0.5), np.log10(200.0), 2000)
     kw = dict(outputs=list(FLIGHT_OUTPUTS), damping=0.02, rigid_body=False)

@@ -6,7 +6,7 @@ import pytest
 
 from flexlv import FlexlvError
 from flexlv.plant import Rayleigh, inertia_relief_projector, modal_plant, plant
-from flexlv.response import compare_frequency_responses, frequency_grid
+from flexlv.frf import compare_frequency_responses, frequency_grid
 
 from flexlv.cms.registry import model_names
 
