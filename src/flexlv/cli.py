@@ -244,77 +244,83 @@ def cmd_plot(args) -> int:
     return 0
 
 
-def _units(input: str, output: str) -> str:
-    from .plant import QUANTITY_UNITS
-    q = output.partition("_")[0]
-    return f"{QUANTITY_UNITS.get(q, '?')}/{'rad' if input == 'delta' else 'N'}"
+def _study(vehicle):
+    """The vehicle's analysis choices (its ``[study]`` table with the defaults derived from it)."""
+    return vehicle.study_settings()
+
+
+def _needs_engines(vehicle, what: str) -> None:
+    """One-line refusal for a study that needs thrust on a vehicle without engines."""
+    if not vehicle.engines:
+        raise FlexlvError(f"vehicle {vehicle.name!r} has no engines: {what}; add [[engines]] to the vehicle file")
 
 
 def cmd_bode(args) -> int:
-    import numpy as np
-    from . import plots
     from .io.output import check_out_file, write_figure, write_text_file
-    from .response import compare_frequency_responses, frequency_grid
+    from .plant import signal_name
+    from .response import frequency_grid
+    from .studies.frf import ERROR_HEADERS, frf_study
     from .tables import csv_text, format_table
     out = check_out_file(args.out, "--out", args.force)
     csv_path = check_out_file(out.with_suffix(".csv"), "--out (its CSV)", args.force, suffix=".csv", what="the CSV")
     methods = _methods(args.methods)
     _check_keep(args, methods)
     keep = _parse_keep(args.keep)
-    damping = _damping(args.damping)
-    check_nonempty(args.input, "--input", "give a plant input such as delta")
-    check_nonempty(args.output, "--output", "give a plant output such as w_nose")
+    if args.damping is not None:
+        _damping(args.damping)
+    for opt, v in (("--input", args.input), ("--output", args.output)):
+        if v is not None:
+            check_nonempty(v, opt, f"give a plant {opt[2:]} such as {'delta' if opt == '--input' else 'w_cg'}, "
+                                   f"or leave it out for the vehicle's [study] choice")
+    for opt, v in (("--fmin", args.fmin), ("--fmax", args.fmax)):
+        if v is not None:
+            check_positive(v, opt, "Hz")
     check_int_range(args.n_freq, "--n-freq", 2, MAX_FREQUENCIES, "the frequency-grid limit")
-    omega = frequency_grid(check_finite(args.fmin, "--fmin"), check_finite(args.fmax, "--fmax"), args.n_freq)
+    vehicle = _vehicle(args)
+    study = _study(vehicle)
+    input = study.frf_input if args.input is None else args.input
+    output = study.frf_outputs[0] if args.output is None else args.output
+    damping = study.frf_damping if args.damping is None else args.damping
+    fmin = study.frf_band_hz[0] if args.fmin is None else args.fmin
+    fmax = study.frf_band_hz[1] if args.fmax is None else args.fmax
+    _needs_engines(vehicle, "every plant input is an engine's thrust (delta or <engine>_lat/_ax)")
+    omega = frequency_grid(fmin, fmax, args.n_freq)
     added = "fem" not in methods
     if added:  # the errors are measured against the FEM: it is added as their reference
         methods = ["fem"] + methods
-    vehicle = _vehicle(args)
     models = _models(vehicle, methods, keep)
     _status(f"FRF of {len(models)} models at {omega.size:,} frequencies"
             f"{'' if args.no_hinf else ', H-infinity norms'}")
-    responses, errors = compare_frequency_responses(models, args.input, args.output, omega,
-                                                    damping=damping, hinf=not args.no_hinf, solver=args.solver)
-    fig = plots.bode_figure(responses, args.input, args.output, errors, damping,
-                            _units(args.input, args.output), {m: mdl.n_dofs for m, mdl in models.items()})
-    headers = ["frequency_hz"]
-    cols = []
-    for m, r in responses.items():
-        H = np.asarray(r.complex).ravel()
-        headers += [f"{m}_magnitude", f"{m}_phase_deg"]
-        cols += [np.abs(H), np.degrees(np.unwrap(np.angle(H)))]
-    rows = [[float(omega[k] / (2 * np.pi))] + [float(c[k]) for c in cols] for k in range(omega.size)]
-    write_figure(fig, out, "bode")
+    res = frf_study(models, input, output, omega, damping=damping, hinf=not args.no_hinf, solver=args.solver)
+    write_figure(res.figures()["bode"], out, "bode")
+    headers, rows = res.csv_rows()
     write_text_file(csv_path, csv_text(headers, rows), "bode")
-    err_headers = ["method", "peak-normalised error", "median rel. magnitude error", "H-inf of difference",
-                   "H-inf relative"]
-    err_rows = [[e.method, e.peak_normalised_error, e.median_rel_mag_error,
-                 float("nan") if e.hinf_diff is None else e.hinf_diff,
-                 float("nan") if e.hinf_rel is None else e.hinf_rel] for e in errors]
     if args.format == "json":
-        print(json.dumps({"input": args.input, "output": args.output, "png": str(out), "csv": str(csv_path),
-                          "reference_added": added, "errors": [e.__dict__ for e in errors]}, indent=2))
-    elif args.format == "csv":
-        sys.stdout.write(csv_text(["method", "peak_normalised_error", "median_rel_mag_error", "hinf_diff",
-                                   "hinf_rel"], err_rows))
+        print(json.dumps(res.to_json(), indent=2))
+        return 0
+    if args.format == "csv":
+        sys.stdout.write(csv_text(list(ERROR_HEADERS), res.error_rows()))
+        return 0
+    if signal_name(output) != output:
+        print(f"output {output} is named {res.output} (python-control forbids '.' in signal names: "
+              f"'p' is the decimal point)")
+    print(f"FRF {res.input} -> {res.output} ({res.units}), {fmin:g}-{fmax:g} Hz, {omega.size} frequencies, "
+          f"modal damping {damping:g}, flexible plants; errors against the FEM"
+          f"{' (added as the reference: --methods had no fem)' if added else ''}:")
+    if res.errors:
+        print("  peak-normalised error = max|H - H0| / max|H0| over the band; "
+              "H-inf = ||G - G0||_inf over all frequencies (slycot)")
+        print(format_table(["method", "peak-normalised error", "median rel. magnitude error", "H-inf of difference",
+                            "H-inf relative"], res.error_rows(), digits=3))
     else:
-        print(f"FRF {args.input} -> {args.output}, {args.fmin:g}-{args.fmax:g} Hz, {omega.size} frequencies, "
-              f"modal damping {damping:g}, flexible plants; errors against the FEM"
-              f"{' (added as the reference: --methods had no fem)' if added else ''}:")
-        if err_rows:
-            print("  peak-normalised error = max|H - H0| / max|H0| over the band; "
-                  "H-inf = ||G - G0||_inf over all frequencies (slycot)")
-            print(format_table(err_headers, err_rows, digits=3))
-        else:
-            print("  only the FEM was asked for: no reduced model to compare, no error table")
-        print(f"wrote {out} and {csv_path}")
+        print("  only the FEM was asked for: no reduced model to compare, no error table")
+    print(f"wrote {out} and {csv_path}")
     return 0
 
 
 def cmd_poles(args) -> int:
-    import numpy as np
     from .cms.reduce import ALL_METHODS
-    from .plant import modal_plant
+    from .studies.poles import POLE_HEADERS, pole_table
     from .tables import csv_text, format_table
     check_choice(args.method, "--method", ALL_METHODS)
     _check_keep(args, [args.method])
@@ -328,36 +334,22 @@ def cmd_poles(args) -> int:
     if args.n is not None:
         _n_modes(args.n)
     vehicle = _vehicle(args)
+    _needs_engines(vehicle, "the plant's inputs are the engines' thrusts")
     model = _models(vehicle, [args.method], keep)[args.method]
-    mp = modal_plant(model, inputs=inputs, outputs=outputs, damping=damping, rigid_body=not args.flexible)
-    n = mp.n_modes if args.n is None else check_int_range(args.n, "-n", 1, mp.n_modes, "the plant's modes")
-    wn, c = mp.freq_rad[:n], mp.damp[:n]
-    disc = np.sqrt((wn**2 - (c / 2) ** 2).astype(complex))
-    poles = -c / 2 + 1j * disc
-    zeta = mp.damping_ratio[:n]
-    dc = mp.dc_gain()
+    table = pole_table(model, inputs=inputs, outputs=outputs, damping=damping, rigid_body=not args.flexible, n=args.n)
     if args.format == "json":
-        print(json.dumps({
-            "method": args.method, "dofs": model.n_dofs, "rigid_body": not args.flexible,
-            "modes": [{"label": mp.mode_labels[k], "natural_freq_hz": float(wn[k] / (2 * np.pi)),
-                       "damping_ratio": None if np.isnan(zeta[k]) else float(zeta[k]),
-                       "pole": [float(poles[k].real), float(poles[k].imag)]} for k in range(n)],
-            "dc_gain": {"inputs": list(mp.input_names), "outputs": list(mp.output_names),
-                        "matrix": dc.tolist(), "note": "static gain of the elastic modes"},
-        }, indent=2))
+        print(json.dumps(table.to_json(), indent=2))
         return 0
-    headers = ["mode", "label", "natural freq (Hz)", "damping ratio", "pole real (1/s)", "pole imag (rad/s)"]
-    rows = [[k + 1, mp.mode_labels[k], float(wn[k] / (2 * np.pi)), float(zeta[k]), float(poles[k].real),
-             float(poles[k].imag)] for k in range(n)]
     if args.format == "csv":
-        sys.stdout.write(csv_text(headers, rows))
+        sys.stdout.write(csv_text(list(POLE_HEADERS), table.rows()))
         return 0
     kind = "flexible plant (rigid modes removed, Eq. 32)" if args.flexible else "free-flying plant"
     print(f"Poles of the {args.method} {kind}: each row is the pair -zeta*wn +/- j*wn*sqrt(1-zeta^2)")
-    print(format_table(headers, rows, digits=7))
+    print(format_table(list(POLE_HEADERS), table.rows(), digits=7))
     print("\nStatic gain of the elastic modes (output per unit input):")
-    print(format_table(["output"] + list(mp.input_names),
-                       [[o] + [float(x) for x in dc[i]] for i, o in enumerate(mp.output_names)], digits=4))
+    print(format_table(["output"] + list(table.input_names),
+                       [[o] + [float(x) for x in table.dc_gain[i]] for i, o in enumerate(table.output_names)],
+                       digits=4))
     return 0
 
 
@@ -385,6 +377,7 @@ def cmd_trajectory(args) -> int:
     from .tables import csv_text, format_table
     from .trajectory import ascent
     vehicle = _vehicle(args)
+    _needs_engines(vehicle, "the ascent is driven by the engines' thrust")
     times = vehicle.pitch_program.times_s
     t_end = float(times[-1])
     shortest = float(np.min(np.diff(times))) if len(times) > 1 else t_end
@@ -416,6 +409,13 @@ def cmd_trajectory(args) -> int:
     return 0
 
 
+def _zoom_window(study, t_end: float) -> tuple[float, float]:
+    """The [study] zoom window of the deflection figure, else the last tenth of the flight."""
+    if study.zoom_window_s is not None:
+        return tuple(study.zoom_window_s)
+    return (0.9 * t_end, t_end)
+
+
 def cmd_response(args) -> int:
     import time
     import numpy as np
@@ -429,12 +429,19 @@ def cmd_response(args) -> int:
     methods = _methods(args.methods)
     _check_keep(args, methods)
     keep = _parse_keep(args.keep)
-    damping = _damping(args.damping)
+    if args.damping is not None:
+        _damping(args.damping)
     vehicle = _vehicle(args)
+    _needs_engines(vehicle, "the flight response is driven by the engines' thrust")
+    study = _study(vehicle)
+    damping = study.flight_damping if args.damping is None else args.damping
+    outputs = list(study.flight_outputs)
     t_end = float(vehicle.pitch_program.times_s[-1])
     check_positive(args.dt, "--dt", "s")
     _time_step(args.dt, t_end, MAX_TIME_STEPS)
     check_positive(args.csv_dt, "--csv-dt", "s")
+    solver = "python-control" if args.solver == "forced_response" else args.solver  # the old name: an alias
+    call_solver = "forced_response" if solver == "python-control" else solver  # TEMPORARY until response.py's rename
     t0 = time.perf_counter()
     models = _models(vehicle, methods, keep)
     f1 = _first_elastic_hz(models[methods[0]])
@@ -449,12 +456,15 @@ def cmd_response(args) -> int:
         responses, timing = {}, {}
         for m in methods:
             model = models[m]
-            responses[m] = flight_response(model, traj, dt_s=args.dt, damping=damping, solver=args.solver)
+            responses[m] = flight_response(model, traj, dt_s=args.dt, damping=damping, outputs=outputs,
+                                           solver=call_solver)
             timing[m] = time.perf_counter() - t0
-            _status(f"{m}: {model.n_dofs} DoFs, {responses[m].time.size} steps, {timing[m]:.2f} s ({args.solver})")
+            _status(f"{m}: {model.n_dofs} DoFs, {responses[m].time.size} steps, {timing[m]:.2f} s ({solver})")
             t0 = time.perf_counter()
-        _save(plots.deflection_figure(responses), out / "fig10_deflection.png")
-        _save(plots.stations_figure(responses[methods[0]]), out / "stations.png")
+        _save(plots.deflection_figure(responses, output=outputs[0] if "w_cg" not in outputs else "w_cg",
+                                      zoom=_zoom_window(study, t_end)), out / "fig10_deflection.png")
+        _save(plots.stations_figure(responses[methods[0]], outputs=[o for o in outputs if o.startswith("w_")]),
+              out / "stations.png")
         every = max(1, int(round(csv_dt / args.dt)))
         headers, cols = ["t_s"], [responses[methods[0]].time[::every]]
         for m, r in responses.items():
@@ -465,14 +475,14 @@ def cmd_response(args) -> int:
     out = Path(args.out)
     sh, srows = response_summary(responses)
     if args.format == "json":
-        print(json.dumps({"dt_s": args.dt, "damping": damping, "solver": args.solver,
+        print(json.dumps({"dt_s": args.dt, "damping": damping, "solver": solver,
                           "seconds": timing, "summary": [dict(zip(["method", "output", "peak_mm", "signed_peak_mm",
                                                                    "rel_error_vs_fem"], r)) for r in srows]},
                          indent=2, default=lambda x: None))
     elif args.format == "csv":
         sys.stdout.write(csv_text(["method", "output", "peak_mm", "signed_peak_mm", "rel_error_vs_fem"], srows))
     else:
-        print(f"Elastic response in flight: dt = {args.dt:g} s, modal damping {damping:g}, solver {args.solver}; "
+        print(f"Elastic response in flight: dt = {args.dt:g} s, modal damping {damping:g}, solver {solver}; "
               f"wbar_vehicle is Eq. (27) on the elastic field (zero by construction)")
         print(format_table(sh, srows, digits=4))
         print(f"wrote {out}/fig10_deflection.png, stations.png, response.csv (every {csv_dt:g} s)")
@@ -723,17 +733,29 @@ def build_parser() -> argparse.ArgumentParser:
                                    "on one input/output path, with error measures against the FEM.")
     _add_vehicle(p)
     p.add_argument("--methods", default="all", help="comma list of models or all (default: all)")
-    p.add_argument("--input", default="delta", help="input signal (default: delta, the gimbal angle)")
-    p.add_argument("--output", default="w_nose", help="output signal (default: w_nose)")
-    p.add_argument("--damping", type=float, default=0.02, help="modal damping ratio in [0, 1) (default: 0.02)")
-    p.add_argument("--fmin", type=float, default=0.5, help="lowest frequency, Hz (default: 0.5)")
-    p.add_argument("--fmax", type=float, default=200.0, help="highest frequency, Hz (default: 200)")
+    p.add_argument("--input", default=None,
+                   help="input signal (default: the vehicle's [study] frf_input, delta (all engines gimballed "
+                        "together) for the paper's vehicle)")
+    p.add_argument("--output", default=None,
+                   help="output signal, <quantity>_<station> or <quantity>_z<metres>; w_z30.5 is accepted and "
+                        "named w_z30p5 (python-control forbids '.') (default: the vehicle's [study] first "
+                        "frf_outputs, w_cg for the paper's vehicle)")
+    p.add_argument("--damping", type=float, default=None,
+                   help="modal damping ratio in [0, 1) (default: the vehicle's [study] frf_damping, 0.02 for the "
+                        "paper's vehicle)")
+    p.add_argument("--fmin", type=float, default=None,
+                   help="lowest frequency, Hz (default: the vehicle's [study] frf_band_hz, 0.5 for the paper's "
+                        "vehicle)")
+    p.add_argument("--fmax", type=float, default=None,
+                   help="highest frequency, Hz (default: the vehicle's [study] frf_band_hz, 200 for the paper's "
+                        "vehicle)")
     p.add_argument("--n-freq", type=int, default=2000,
                    help=f"number of frequencies (default: 2000, at most {MAX_FREQUENCIES:,})")
     p.add_argument("--keep", help="retained modes of the reductions (see flexlv modes --help)")
     p.add_argument("--no-hinf", action="store_true", help="skip the H-infinity norms (slycot)")
     p.add_argument("--solver", default="modal", choices=("modal", "python-control"),
-                   help="modal superposition (default) or control.frequency_response (cross-check)")
+                   help="modal superposition (default: modal) or python-control's frequency_response "
+                        "(cross-check)")
     p.add_argument("--out", default="bode.png",
                    help="PNG file; the CSV is written beside it with the suffix .csv (default: bode.png). " + FILE_RULES)
     _add_force(p, folder=False)
@@ -746,7 +768,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--damping", type=float, default=0.0, help="modal damping ratio (default: 0)")
     p.add_argument("--flexible", action="store_true", help="the flexible plant (rigid modes removed)")
     p.add_argument("--inputs", help="comma list of inputs (default: every thrust component)")
-    p.add_argument("--outputs", help="comma list of outputs (default: w, u, theta at every station)")
+    p.add_argument("--outputs", help="comma list of outputs (default: w, u, theta at each of the vehicle's "
+                                     "[study] stations; gimbal, joint_lower, joint_upper, cg, nose for the paper's "
+                                     "vehicle)")
     p.add_argument("-n", type=int, default=None, help="number of modes listed (default: all)")
     p.add_argument("--keep", help="retained modes of the reductions")
     _add_format(p)
@@ -765,15 +789,20 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("response", help="elastic response of the vehicle in flight (Fig. 10)",
                        description="Apply the thrust program delta(t) of the ascent, with its true inclination, "
-                                   "to the flexible plant of each model and write the deflection histories.")
+                                   "to the flexible plant of each model and write the deflection histories of "
+                                   "the vehicle's [study] flight_outputs (for the paper's vehicle w at cg, nose, "
+                                   "the joints and the gimbal, u at nose and gimbal, wbar_vehicle).")
     _add_vehicle(p)
     p.add_argument("--methods", default="all", help="comma list of models or all (default: all)")
-    p.add_argument("--solver", default="modal", choices=("modal", "forced_response"),
-                   help="exact modal recurrence (default) or python-control's forced_response (cross-check)")
+    p.add_argument("--solver", default="modal", choices=("modal", "python-control", "forced_response"),
+                   help="exact modal recurrence (default: modal) or python-control's forced_response "
+                        "(cross-check; forced_response is its old name)")
     p.add_argument("--dt", type=float, default=1e-3,
                    help=f"time step, s (default: 0.001; at most 1/{STEPS_PER_PERIOD} of the first elastic period, "
                         f"at most {MAX_TIME_STEPS:,} steps)")
-    p.add_argument("--damping", type=float, default=0.01, help="modal damping ratio (default: 0.01)")
+    p.add_argument("--damping", type=float, default=None,
+                   help="modal damping ratio in [0, 1) (default: the vehicle's [study] flight_damping, 0.01 for "
+                        "the paper's vehicle)")
     p.add_argument("--csv-dt", type=float, default=0.01, help="sampling of the CSV, s (default: 0.01)")
     p.add_argument("--keep", help="retained modes of the reductions")
     p.add_argument("--out", default="flexlv-response", help="output folder (default: ./flexlv-response). "

@@ -234,6 +234,15 @@ class ModalPlant:
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.where(self.freq_rad > 0, self.damp / (2 * np.where(self.freq_rad > 0, self.freq_rad, 1)), np.nan)
 
+    def mode_poles(self) -> np.ndarray:
+        """One pole per mode (1/s): ``-c_i/2 + j sqrt(omega_i^2 - c_i^2/4)``, the upper-half-plane one.
+
+        With ``c_i = 2 zeta_i omega_i`` this is ``-zeta wn + j wn sqrt(1 - zeta^2)``; the
+        plant's other pole of the mode is its conjugate (a rigid mode: a double pole at 0).
+        """
+        disc = np.sqrt((self.freq_rad**2 - (self.damp / 2) ** 2).astype(complex))
+        return -self.damp / 2 + 1j * disc
+
     def pruned(self, rtol: float = MINIMAL_RTOL) -> "ModalPlant":
         """The same plant without the modes that no input excites or no output sees.
 
