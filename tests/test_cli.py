@@ -221,3 +221,122 @@ def test_refine_option(capsys):
     assert code == 0 and data["dofs"] == (111 + 31 + 31) * 3 - 8  # nodes x 3 DoFs, minus the 8 shared
     code, _, err = run(capsys, "modes", "--refine", "0")
     assert code == 2 and "refinement factor must be an integer >= 1" in err
+
+
+# ------------------------------------------------ the commands print the library's studies (issue 13)
+def test_bode_json_is_the_frf_study(tmp_path, capsys, fem, reduced):
+    import numpy as np
+    from flexlv.response import frequency_grid
+    from flexlv.studies.frf import frf_study
+    code, out, _ = run(capsys, "bode", "--methods", "fem,double-compatible", "--n-freq", "120", "--no-hinf",
+                       "--output", "w_nose", "--out", str(tmp_path / "b.png"), "--format", "json")
+    assert code == 0
+    study = frf_study({"fem": fem, "double-compatible": reduced["double-compatible"]}, "delta", "w_nose",
+                      frequency_grid(0.5, 200.0, 120), damping=0.02, hinf=False)
+    assert json.loads(json.dumps(study.to_json())) == json.loads(out)
+    # the CSV beside the PNG is the study's csv_rows(); the FEM's magnitude is |H| of python-control's own
+    # frequency response of the same plant (a second route)
+    import control
+    import flexlv
+    headers, rows = study.csv_rows()
+    lines = (tmp_path / "b.csv").read_text().splitlines()
+    assert lines[0] == ",".join(headers) and len(lines) == 121
+    sys_fem = flexlv.plant(fem, ["delta"], ["w_nose"], damping=0.02, rigid_body=False)
+    H = np.asarray(control.frequency_response(sys_fem, study.freq_rad).complex).ravel()
+    assert np.allclose([r[1] for r in rows], np.abs(H), rtol=1e-12)  # observed 1.3e-13
+
+
+def test_poles_json_is_the_pole_table(capsys, reduced):
+    import numpy as np
+    import control
+    import flexlv
+    from flexlv.studies.poles import pole_table
+    code, out, _ = run(capsys, "poles", "--method", "double-compatible", "--damping", "0.03", "--flexible",
+                       "--inputs", "delta", "--outputs", "w_nose,theta_cg", "-n", "6", "--format", "json")
+    assert code == 0
+    table = pole_table(reduced["double-compatible"], ["delta"], ["w_nose", "theta_cg"], damping=0.03,
+                       rigid_body=False, n=6)
+    assert table.to_json() == json.loads(out)
+    # second route: the poles of python-control's state-space plant (upper half plane, lowest first)
+    sys = flexlv.plant(reduced["double-compatible"], ["delta"], ["w_nose", "theta_cg"], damping=0.03,
+                       rigid_body=False)
+    p = sys.poles()[sys.poles().imag > 0]
+    p = p[np.argsort(np.abs(p))][:6]
+    assert np.allclose(table.poles, p, rtol=1e-14, atol=0)  # observed 1.4e-15
+    assert np.allclose(-table.poles.real / np.abs(table.poles), 0.03, rtol=1e-12)  # zeta = -Re p / |p|
+
+
+def test_poles_default_outputs_are_the_vehicles_stations(capsys):
+    import flexlv
+    code, out, _ = run(capsys, "poles", "--vehicle", str(flexlv.vehicle.example_vehicle_file("two_part")),
+                       "-n", "2", "--format", "json")
+    outs = json.loads(out)["dc_gain"]["outputs"]
+    assert code == 0 and outs == [f"{q}_{s}" for s in ("aft", "interstage", "stage2_top", "cg")
+                                  for q in ("w", "u", "theta")]
+    code, out, _ = run(capsys, "poles", "-n", "2", "--format", "json")  # the paper's: its five stations
+    assert json.loads(out)["dc_gain"]["outputs"][::3] == ["w_gimbal", "w_joint_lower", "w_joint_upper", "w_cg",
+                                                          "w_nose"]
+
+
+def test_bode_defaults_come_from_the_vehicle(tmp_path, capsys):
+    import flexlv
+    f = flexlv.vehicle.example_vehicle_file("two_part")  # [study] frf_band_hz = [0.5, 150]
+    code, out, _ = run(capsys, "bode", "--vehicle", str(f), "--methods", "fem", "--n-freq", "50", "--no-hinf",
+                       "--out", str(tmp_path / "b.png"), "--format", "json")
+    data = json.loads(out)
+    st = flexlv.example_vehicle("two_part").study_settings()
+    assert code == 0 and data["band_hz"] == [0.5, 150.0] and data["output"] == st.frf_outputs[0]
+    assert data["input"] == "delta" and data["damping"] == st.frf_damping
+
+
+def test_bode_fractional_station_is_named_for_python_control(tmp_path, capsys):
+    code, out, _ = run(capsys, "bode", "--output", "w_z30.5", "--methods", "fem,double-compatible", "--n-freq", "50",
+                       "--no-hinf", "--out", str(tmp_path / "z.png"))
+    assert code == 0 and "delta -> w_z30p5" in out
+    assert out.count("python-control forbids '.'") == 1  # the spelling is explained once
+    assert (tmp_path / "z.csv").exists()
+    code, out, _ = run(capsys, "bode", "--output", "w_z30.5", "--methods", "fem", "--n-freq", "50", "--no-hinf",
+                       "--out", str(tmp_path / "z2.png"), "--format", "json")
+    data = json.loads(out)
+    assert data["output"] == "w_z30p5" and data["output_as_given"] == "w_z30.5"
+
+
+def test_response_solver_names(tmp_path, capsys):
+    """--solver python-control is the cross-check's name (as for bode); forced_response stays as its old name."""
+    a = {}
+    for solver in ("modal", "python-control", "forced_response"):
+        code, out, err = run(capsys, "response", "--methods", "fem", "--dt", "0.01", "--solver", solver,
+                             "--out", str(tmp_path / solver), "--format", "json")
+        assert code == 0, err
+        data = json.loads(out)
+        assert data["solver"] == ("modal" if solver == "modal" else "python-control")
+        a[solver] = {(s["output"]): s["peak_mm"] for s in data["summary"]}
+    for o, v in a["modal"].items():
+        if v > 1e-6:  # wbar_vehicle is zero by construction
+            assert a["python-control"][o] == pytest.approx(v, rel=1e-13)  # exact recurrence vs lsim, observed 9e-15
+            assert a["forced_response"][o] == a["python-control"][o]
+
+
+def _no_engine_file(tmp_path):
+    import re
+    from test_output_safety import TINY_TOML
+    p = tmp_path / "glider.toml"
+    p.write_text(re.sub(r"\[\[engines\]\]\n(?:[^\[\n][^\n]*\n)*\n?", "", TINY_TOML))
+    return str(p)
+
+
+@pytest.mark.parametrize("argv", [
+    ("bode", "--methods", "fem", "--no-hinf"),
+    ("bode", "--methods", "fem", "--no-hinf", "--input", "F1_lat"),
+    ("response", "--methods", "fem"),
+    ("poles",),
+    ("margins", "--method", "fem"),
+    ("attitude", "--method", "fem"),
+    ("trajectory",),
+])
+def test_commands_that_need_engines_say_so(argv, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    f = _no_engine_file(tmp_path)
+    code, out, err = run(capsys, *argv, "--vehicle", f)
+    assert code == 2 and err.count("\n") == 1 and "has no engines" in err, err
+    assert "Traceback" not in err
