@@ -15,7 +15,8 @@ COMMANDS = ["reproduce", "modes", "convergence", "plot", "bode", "poles", "traje
             "attitude"]
 VALUES = ["0", "-1", "nan", "", "1e9"]
 HUGE_INT = str(10**6)
-SKIP = {("*", "--refine", HUGE_INT)}  # --refine huge: covered after merge by the mesh-size check
+# --refine 1000000 is swept too: the refined vehicle is refused by its element cap before any assembly
+SKIP: set = set()
 
 
 def base_args(cmd, tiny):
