@@ -248,7 +248,6 @@ def test_bode_json_is_the_frf_study(tmp_path, capsys, fem, reduced):
 
 def test_poles_json_is_the_pole_table(capsys, reduced):
     import numpy as np
-    import control
     import flexlv
     from flexlv.studies.poles import pole_table
     code, out, _ = run(capsys, "poles", "--method", "double-compatible", "--damping", "0.03", "--flexible",

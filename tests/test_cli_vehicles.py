@@ -167,3 +167,13 @@ def test_attitude(name, tmp_path, capsys):
     assert_own_stations(name, data["flight"]["paper_program_peak_deflection_mm"])
     assert_no_foreign_station(name, stdout)
     assert (out / "attitude.json").exists()
+
+
+def test_a_station_the_vehicle_lacks_is_one_line_naming_its_own(tmp_path, capsys):
+    code, _, err = run(capsys, "bode", "--vehicle", vfile("two_part"), "--output", "w_nose", "--methods", "fem",
+                       "--no-hinf", "--out", str(tmp_path / "b.png"))
+    assert code == 2 and err.count("\n") == 1 and "unknown station 'nose'" in err
+    assert "aft, interstage, stage2_top, cg" in err  # the vehicle's own stations, from its file
+    code, _, err = run(capsys, "bode", "--vehicle", vfile("two_part"), "--fmin", "160", "--methods", "fem",
+                       "--no-hinf", "--out", str(tmp_path / "b.png"))
+    assert code == 2 and "fmax (150 Hz)" in err and "frf_band_hz" in err  # the band's end from its [study]

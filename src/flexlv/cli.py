@@ -284,6 +284,9 @@ def cmd_bode(args) -> int:
     fmin = study.frf_band_hz[0] if args.fmin is None else args.fmin
     fmax = study.frf_band_hz[1] if args.fmax is None else args.fmax
     _needs_engines(vehicle, "every plant input is an engine's thrust (delta or <engine>_lat/_ax)")
+    if (args.fmin is None or args.fmax is None) and not fmin < fmax:
+        raise FlexlvError(f"fmin ({fmin:g} Hz) must be below fmax ({fmax:g} Hz); the one not given is the "
+                          f"vehicle's [study] frf_band_hz: give both --fmin and --fmax")
     omega = frequency_grid(fmin, fmax, args.n_freq)
     added = "fem" not in methods
     if added:  # the errors are measured against the FEM: it is added as their reference

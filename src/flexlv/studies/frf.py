@@ -26,7 +26,22 @@ ERROR_HEADERS = ("method", "peak_normalised_error", "median_rel_mag_error", "hin
 
 
 def path_units(input: str, output: str) -> str:
-    """Units of a path's gain, e.g. ``"m/rad"`` for delta -> w_nose, ``"m/N"`` for F1_lat -> wbar_vehicle."""
+    """Units of a path's gain, e.g. ``"m/rad"`` for delta -> w_nose, ``"m/N"`` for F1_lat -> wbar_vehicle.
+
+    Parameters
+    ----------
+    input, output : str
+        Plant signal names.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> path_units("delta", "w_nose"), path_units("F1_lat", "thetadot_cg"), path_units("F1_ax", "ubar_vehicle")
+    ('m/rad', 'rad/s/N', 'm/N')
+    """
     q = MEAN_OUTPUTS.get(output, output.partition("_")[0])
     return f"{QUANTITY_UNITS.get(q, '?')}/{'rad' if input == 'delta' else 'N'}"
 

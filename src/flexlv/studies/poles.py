@@ -26,6 +26,14 @@ def default_pole_outputs(vehicle) -> list[str]:
     """``w``, ``u`` and ``theta`` at each of the vehicle's study stations (its ``[study] stations``).
 
     For the paper's vehicle: gimbal, joint_lower, joint_upper, cg, nose.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+
+    Returns
+    -------
+    list of str
     """
     return [f"{q}_{s}" for s in vehicle.study_settings().stations for q in ("w", "u", "theta")]
 
