@@ -1,8 +1,10 @@
 """The ``flexlv`` command.
 
-Every sub-command reads the vehicle (the paper's by default), runs the
-numerics of the package and prints a table (or CSV / JSON for scripts) or
-writes figures.  :func:`main` is the one entry point for errors: bad input,
+Every sub-command reads the vehicle (the paper's by default), calls the
+library (the studies of :mod:`flexlv.studies`: ``frf_study``, ``pole_table``,
+``attitude_study``...) and prints a table (or CSV / JSON for scripts: the
+JSON is the study's own ``to_json()``) or writes figures; the analysis
+defaults (outputs, band, damping) are the vehicle's ``[study]`` choices.  :func:`main` is the one entry point for errors: bad input,
 file-system errors and known numerical failures print one line
 ``flexlv: error: ...`` and exit with status 2, an interrupt (SIGINT/SIGTERM)
 prints ``flexlv: interrupted`` and exits with 130/143, a missed design
