@@ -889,7 +889,18 @@ def _error_message(exc: BaseException) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; returns the exit status (0 ok, 1 targets missed, 2 error, 130/143 interrupted)."""
+    """Run the command line; returns the exit status (0 ok, 1 targets missed, 2 error, 130/143 interrupted).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after ``flexlv`` (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     from .io.interrupt import Interrupted, handle_signals
     parser = build_parser()
     try:
