@@ -19,19 +19,6 @@ from flexlv.vehicle import example_vehicle, example_vehicle_file
 
 VEHICLES = ("single_beam", "two_part", "five_part", "stepped_tanks")
 
-# Known failures outside the CLI, each with the file that fixes it (the lead removes these marks at merge).
-CMS_SINGLE_BEAM = pytest.mark.xfail(
-    reason="fixed-interface on a part without interface DoFs (the single beam): fixed in cms", strict=False)
-ANY_VEHICLE_REPORT = pytest.mark.xfail(reason="until the any-vehicle report lands", strict=False)
-# the convergence study's largest double-compatible size on the stepped core hits the old, inconsistent limit
-# ("keeping 110 modes ... singular ... keep at most 179"); main's eigen merge makes the limit true
-DC_LIMIT = pytest.mark.xfail(reason="until the any-vehicle report lands and the true double-compatible limit "
-                                    "(eigen merge) is in", strict=False)
-ANY_VEHICLE_FLIGHT = pytest.mark.xfail(
-    reason="until the any-vehicle flight outputs land (closed-loop deflections read the paper's FLIGHT_OUTPUTS)",
-    strict=False)
-
-
 def _param(name, *marks):
     return pytest.param(name, marks=marks, id=name)
 
@@ -78,9 +65,9 @@ def coarse_dt(name) -> float:
     return float(f"{0.99 / (STEPS_PER_PERIOD * f1):.3g}")
 
 
-@pytest.mark.parametrize("name", [_param("single_beam", CMS_SINGLE_BEAM, ANY_VEHICLE_REPORT),
-                                  _param("two_part", ANY_VEHICLE_REPORT), _param("five_part"),
-                                  _param("stepped_tanks", DC_LIMIT)])
+@pytest.mark.parametrize("name", [_param("single_beam"),
+                                  _param("two_part"), _param("five_part"),
+                                  _param("stepped_tanks")])
 def test_reproduce(name, tmp_path, capsys):
     out = tmp_path / "rep"
     code, stdout, err = run(capsys, "reproduce", "--no-hinf", "--vehicle", vfile(name), "--out", str(out))
@@ -91,7 +78,7 @@ def test_reproduce(name, tmp_path, capsys):
 
 
 @pytest.mark.parametrize("name,methods", [
-    pytest.param("single_beam", "all", marks=CMS_SINGLE_BEAM, id="single_beam-all"),
+    pytest.param("single_beam", "all", id="single_beam-all"),
     pytest.param("single_beam", "fem,free-interface,double-compatible", id="single_beam-no-fixed-interface"),
     pytest.param("two_part", "all", id="two_part"),
     pytest.param("five_part", "all", id="five_part"),
@@ -114,7 +101,7 @@ def test_response(name, methods, tmp_path, capsys):
 
 
 @pytest.mark.parametrize("name,methods", [
-    pytest.param("single_beam", "all", marks=CMS_SINGLE_BEAM, id="single_beam-all"),
+    pytest.param("single_beam", "all", id="single_beam-all"),
     pytest.param("single_beam", "fem,free-interface,double-compatible", id="single_beam-no-fixed-interface"),
     pytest.param("two_part", "all", id="two_part"),
     pytest.param("five_part", "all", id="five_part"),
@@ -154,8 +141,8 @@ def test_margins(name, capsys):
     assert_no_foreign_station(name, stdout)
 
 
-@pytest.mark.parametrize("name", [_param("single_beam", ANY_VEHICLE_FLIGHT), _param("two_part", ANY_VEHICLE_FLIGHT),
-                                  _param("five_part"), _param("stepped_tanks", ANY_VEHICLE_FLIGHT)])
+@pytest.mark.parametrize("name", [_param("single_beam"), _param("two_part"),
+                                  _param("five_part"), _param("stepped_tanks")])
 def test_attitude(name, tmp_path, capsys):
     out = tmp_path / "att"
     code, stdout, err = run(capsys, "attitude", "--vehicle", vfile(name), "--dt", "0.005", "--out", str(out),

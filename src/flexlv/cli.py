@@ -260,7 +260,7 @@ def _needs_engines(vehicle, what: str) -> None:
 def cmd_bode(args) -> int:
     from .io.output import check_out_file, write_figure, write_text_file
     from .plant import signal_name
-    from .response import frequency_grid
+    from .frf import frequency_grid
     from .studies.frf import ERROR_HEADERS, frf_study
     from .tables import csv_text, format_table
     out = check_out_file(args.out, "--out", args.force)
@@ -446,7 +446,6 @@ def cmd_response(args) -> int:
     _time_step(args.dt, t_end, MAX_TIME_STEPS)
     check_positive(args.csv_dt, "--csv-dt", "s")
     solver = "python-control" if args.solver == "forced_response" else args.solver  # the old name: an alias
-    call_solver = "forced_response" if solver == "python-control" else solver  # TEMPORARY until response.py's rename
     t0 = time.perf_counter()
     models = _models(vehicle, methods, keep)
     f1 = _first_elastic_hz(models[methods[0]])
@@ -462,7 +461,7 @@ def cmd_response(args) -> int:
         for m in methods:
             model = models[m]
             responses[m] = flight_response(model, traj, dt_s=args.dt, damping=damping, outputs=outputs,
-                                           solver=call_solver)
+                                           solver=solver)
             timing[m] = time.perf_counter() - t0
             _status(f"{m}: {model.n_dofs} DoFs, {responses[m].time.size} steps, {timing[m]:.2f} s ({solver})")
             t0 = time.perf_counter()

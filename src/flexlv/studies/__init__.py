@@ -1,9 +1,12 @@
 """Studies: each a function returning a typed result with ``to_json()`` (and figures where it has some)."""
 
 from .attitude import AttitudeStudy, RobustnessCase, attitude_study, robustness_sweep
+from .frf import FrfStudy, frf_study
+from .poles import PoleTable, pole_table
 from .paper import (CBScanResult, ConvergenceResult, FlightResult, FrequencyTable, FrfComparison, ModelSizes,
                     NotApplicable, PaperStudy, TrajectoryResult, paper_study)
 
 __all__ = ["AttitudeStudy", "RobustnessCase", "attitude_study", "robustness_sweep",
            "PaperStudy", "paper_study", "NotApplicable", "ModelSizes", "FrequencyTable", "ConvergenceResult",
-           "CBScanResult", "FrfComparison", "TrajectoryResult", "FlightResult"]
+           "CBScanResult", "FrfComparison", "TrajectoryResult", "FlightResult", "FrfStudy", "frf_study",
+           "PoleTable", "pole_table"]

@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import FlexlvError
 from ..plant import MEAN_OUTPUTS, QUANTITY_UNITS, signal_name
 # the FRF comparison functions; they move to flexlv.frf (re-exported by flexlv.response meanwhile)
-from ..response import FrfError, compare_frequency_responses
+from ..frf import FrfError, compare_frequency_responses
 
 __all__ = ["FrfStudy", "frf_study", "path_units", "FRF_SOLVERS", "ERROR_HEADERS"]
 
