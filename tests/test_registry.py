@@ -121,3 +121,14 @@ def test_registration_errors():
         register(Bad())
     with pytest.raises(flexlv.FlexlvError, match="unknown reduction method 'guyan'"):
         flexlv.reduce(flexlv.paper_vehicle(), "guyan")  # gone after the with block
+
+
+def test_the_toy_appears_in_the_report(guyan, tmp_path):
+    """reproduce (the report's Table 1, sizes and Fig. 3) lists every registered method."""
+    from flexlv.report import reproduce
+    v = flexlv.example_vehicle("two_part")  # small: the whole report in a few seconds
+    html = reproduce(v, tmp_path / "report", hinf=False)
+    md = (html.parent / "report.md").read_text()
+    assert "guyan" in md
+    sizes = (html.parent / "model_sizes.csv").read_text()
+    assert "guyan" in sizes

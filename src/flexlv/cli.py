@@ -105,16 +105,16 @@ def _parse_keep(text: str | None):
 
 
 def _methods(text: str, option: str = "--methods") -> list[str]:
-    from .cms.reduce import ALL_METHODS
-    check_nonempty(text, option, f"give one of {', '.join(ALL_METHODS)}, a comma list or all")
+    from .cms.registry import model_names
+    check_nonempty(text, option, f"give one of {', '.join(model_names())}, a comma list or all")
     if text.strip() == "all":
-        return list(ALL_METHODS)
+        return list(model_names())
     ms = [m.strip() for m in text.split(",") if m.strip()]
     if not ms:
-        raise FlexlvError(f"{option} {text!r} names no method; give one of {', '.join(ALL_METHODS)} or all")
+        raise FlexlvError(f"{option} {text!r} names no method; give one of {', '.join(model_names())} or all")
     for m in ms:
-        if m not in ALL_METHODS:
-            raise FlexlvError(f"unknown method {m!r}; use one of {', '.join(ALL_METHODS)} or all")
+        if m not in model_names():
+            raise FlexlvError(f"unknown method {m!r}; use one of {', '.join(model_names())} or all")
     if len(set(ms)) != len(ms):
         raise FlexlvError(f"{option} {text!r} names a method twice")
     return ms
@@ -324,10 +324,10 @@ def cmd_bode(args) -> int:
 
 
 def cmd_poles(args) -> int:
-    from .cms.reduce import ALL_METHODS
+    from .cms.registry import model_names
     from .studies.poles import POLE_HEADERS, pole_table
     from .tables import csv_text, format_table
-    check_choice(args.method, "--method", ALL_METHODS)
+    check_choice(args.method, "--method", model_names())
     _check_keep(args, [args.method])
     keep = _parse_keep(args.keep)
     damping = _damping(args.damping)
@@ -510,9 +510,9 @@ def cmd_reproduce(args) -> int:
 def _attitude_setup(args):
     """Validated inputs of the attitude commands: vehicle, model, sensor station, design choices, targets."""
     from .attitude import Actuator, DesignTargets
-    from .cms.reduce import ALL_METHODS
+    from .cms.registry import model_names
     from .studies.attitude import default_sensor_z
-    check_choice(args.method, "--method", ALL_METHODS)
+    check_choice(args.method, "--method", model_names())
     _check_keep(args, [args.method])
     keep = _parse_keep(getattr(args, "keep", None))
     if args.sensor_z is not None:

@@ -15,13 +15,6 @@ from .registry import get_method, model_names
 __all__ = ["reduce", "build_model"]
 
 
-def __getattr__(name: str):
-    # ALL_METHODS: the model names of the registry at the time of asking (kept for callers of the old constant)
-    if name == "ALL_METHODS":
-        return model_names()
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
 def reduce(vehicle: Vehicle, method: str = "double-compatible",
            keep: int | Mapping[str, int] | None = None,
            cutoff_hz: float | Mapping[str, float] | None = None):

@@ -115,7 +115,7 @@ class ModelSizes:
 
 
 def models(vehicle) -> ModelSizes:
-    """Build the FEM and every reduced model of ``vehicle`` (:data:`flexlv.cms.reduce.ALL_METHODS`).
+    """Build the FEM and every reduced model of ``vehicle`` (:func:`flexlv.cms.registry.model_names`).
 
     Parameters
     ----------
@@ -133,9 +133,10 @@ def models(vehicle) -> ModelSizes:
     FlexlvError
         If the FE model itself cannot be built.
     """
-    from ..cms.reduce import ALL_METHODS, build_model
+    from ..cms.reduce import build_model
+    from ..cms.registry import model_names
     built, skipped = {}, {}
-    for m in ALL_METHODS:
+    for m in model_names():
         try:
             built[m] = build_model(vehicle, m)
         except FlexlvError as e:
@@ -387,10 +388,10 @@ def convergence(vehicle, n_modes: int, methods=None) -> ConvergenceResult | NotA
         A method whose study raises on this vehicle is left out, with the
         reason in ``not_applicable``.
     """
-    from ..cms.reduce import ALL_METHODS
+    from ..cms.registry import model_names
     from ..comparison import ConvergenceStudy, convergence_study
     rows, skipped = [], {}
-    for m in ([m for m in ALL_METHODS if m != "fem"] if methods is None else methods):
+    for m in ([m for m in model_names() if m != "fem"] if methods is None else methods):
         try:
             rows += convergence_study(vehicle, n_modes=n_modes, methods=(m,)).rows
         except FlexlvError as e:
