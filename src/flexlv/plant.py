@@ -44,7 +44,7 @@ from .damping import Rayleigh, modal_damping_coefficients
 from .errors import FlexlvError
 from .model import StructuralModel
 
-__all__ = ["Rayleigh", "ModalPlant", "modal_plant", "plant", "modal_damping_coefficients",
+__all__ = ["output_rows", "Rayleigh", "ModalPlant", "modal_plant", "plant", "modal_damping_coefficients",
            "inertia_relief_projector", "signal_name", "system_name", "DEFAULT_STATIONS", "QUANTITY_UNITS",
            "MINIMAL_RTOL"]
 
@@ -306,6 +306,45 @@ def _select_inputs(model: StructuralModel, inputs: Sequence[str] | None, project
     return np.column_stack([cols[n] for n in inputs]), tuple(inputs)
 
 
+def output_rows(model: StructuralModel, outputs: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
+    """The rows that read named outputs from a model's coordinates, and each output's derivative order.
+
+    The one place where an output list becomes rows: the modal plant, the
+    physical-coordinate plant and the static checks all use it.
+
+    Parameters
+    ----------
+    model : StructuralModel
+    outputs : sequence of str
+        Output names ``<quantity>_<station>`` or ``wbar_vehicle`` / ``ubar_vehicle``
+        (see the module docstring).
+
+    Returns
+    -------
+    rows : ndarray, shape (n_outputs, n_dofs)
+        Displacement-like rows: the output is ``rows @ (d/dt)^order q``.
+    orders : ndarray of int, shape (n_outputs,)
+        0 displacement, 1 rate, 2 acceleration.
+
+    Examples
+    --------
+    >>> import flexlv
+    >>> fem = flexlv.fem_model(flexlv.paper_vehicle())
+    >>> rows, orders = output_rows(fem, ["w_nose", "thetadot_z30.5"])
+    >>> rows.shape, orders.tolist()
+    ((2, 256), [0, 1])
+    """
+    rows, orders = [], []
+    for name in outputs:
+        q, station, order = _parse_output(name)
+        try:
+            rows.append(_output_row(model, q, station))
+        except FlexlvError as exc:
+            raise FlexlvError(f"output {name!r}: {exc}") from None
+        orders.append(order)
+    return (np.array(rows) if rows else np.zeros((0, model.n_dofs))), np.array(orders, dtype=int)
+
+
 def default_outputs(model: StructuralModel) -> list[str]:
     stations = [s.name for s in model.vehicle.all_stations()]
     ordered = [s for s in DEFAULT_STATIONS if s in stations] + [s for s in stations if s not in DEFAULT_STATIONS]
@@ -332,20 +371,13 @@ def modal_plant(model: StructuralModel, inputs: Sequence[str] | None = None,
         outputs = default_outputs(model)
     if isinstance(outputs, str):
         outputs = [outputs]
-    rows, orders = [], []
-    for name in outputs:
-        q, station, order = _parse_output(name)
-        try:
-            rows.append(_output_row(model, q, station))
-        except FlexlvError as exc:
-            raise FlexlvError(f"output {name!r}: {exc}") from None
-        orders.append(order)
-    C = np.array(rows) @ Phi[:, keep] if rows else np.zeros((0, Phi[:, keep].shape[1]))
+    rows, orders = output_rows(model, outputs)
+    C = rows @ Phi[:, keep]
     Bm = Phi[:, keep].T @ Bq
     freq = basis.freq_rad[keep]
     n_rigid = basis.n_rigid if rigid_body else 0
     damp = modal_damping_coefficients(freq, n_rigid, damping)
-    mp = ModalPlant(freq_rad=freq, damp=damp, B=Bm, C=C, order=np.array(orders, dtype=int),
+    mp = ModalPlant(freq_rad=freq, damp=damp, B=Bm, C=C, order=orders,
                     n_rigid=n_rigid, input_names=in_names, output_names=tuple(signal_name(o) for o in outputs),
                     mode_labels=basis.labels[keep], method=model.method)
     return mp.pruned() if minimal else mp
@@ -420,7 +452,7 @@ def plant(model: StructuralModel, inputs: Sequence[str] | None = None, outputs: 
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ Cdamp]])
     Bq, _ = _select_inputs(model, mp.input_names, None)
     Bss = np.vstack([np.zeros_like(Bq), Minv @ Bq])
-    rows = np.array([_output_row(model, *_parse_output(o)[:2]) for o in mp.output_names])
+    rows, _ = output_rows(model, mp.output_names)
     Css = np.zeros((rows.shape[0], 2 * n))
     D = np.zeros((rows.shape[0], Bq.shape[1]))
     for k, o in enumerate(mp.order):

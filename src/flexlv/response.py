@@ -234,7 +234,7 @@ def inertia_relief_static_response(model, load: np.ndarray, outputs) -> np.ndarr
     -------
     ndarray (n_outputs,)
     """
-    from .plant import _output_row, _parse_output, inertia_relief_projector
+    from .plant import inertia_relief_projector, output_rows
     M = np.asarray(model.M.toarray() if hasattr(model.M, "toarray") else model.M)
     K = np.asarray(model.K.toarray() if hasattr(model.K, "toarray") else model.K)
     B, _ = model.engine_loads()
@@ -243,4 +243,4 @@ def inertia_relief_static_response(model, load: np.ndarray, outputs) -> np.ndarr
     n = K.shape[0]
     A = np.block([[K, M @ Tg], [Tg.T @ M, np.zeros((Tg.shape[1], Tg.shape[1]))]])
     x = np.linalg.solve(A, np.r_[b, np.zeros(Tg.shape[1])])[:n]
-    return np.array([_output_row(model, *_parse_output(o)[:2]) @ x for o in outputs])
+    return output_rows(model, outputs)[0] @ x
