@@ -79,26 +79,35 @@ def test_no_module_imports_another_modules_private_names():
     assert not bad, "\n".join(bad)
 
 
+def _runtime_imports(tree):
+    """Import nodes at any depth, except inside ``if TYPE_CHECKING:`` blocks (they never run)."""
+    def walk(node):
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, ast.If) and "TYPE_CHECKING" in ast.unparse(child.test):
+                continue
+            if isinstance(child, (ast.Import, ast.ImportFrom)):
+                yield child
+            yield from walk(child)
+    yield from walk(tree)
+
+
 def test_no_import_cycle_between_modules():
-    """Module-level imports of flexlv form no cycle (function-level imports are deferred, but a package's
-    ``__init__`` importing its own submodules is structure, not a cycle)."""
+    """No import cycle within flexlv, counting the imports inside functions too (a deferred import only hides
+    a cycle); a package's ``__init__`` importing its own submodules is structure, not a cycle."""
     modules = _modules()
     graph: dict[str, set[str]] = {m: set() for m in modules}
     for mod, path in modules.items():
         is_pkg = path.name == "__init__.py"
-        for node in ast.parse(path.read_text()).body:  # module level only
-            if isinstance(node, ast.If):  # `if TYPE_CHECKING:` blocks do not run
-                continue
+        for node in _runtime_imports(ast.parse(path.read_text())):
             targets = []
             if isinstance(node, ast.ImportFrom):
                 t = _resolve(mod, is_pkg, node.level, node.module)
                 targets = [f"{t}.{a.name}" if f"{t}.{a.name}" in modules else t for a in node.names]
-            elif isinstance(node, ast.Import):
+            else:
                 targets = [a.name for a in node.names]
             for t in targets:
                 if t in modules and t != mod and not (is_pkg and t.startswith(mod + ".")):
                     graph[mod].add(t)
-    # a submodule importing a sibling through the package is fine; a real cycle is A -> ... -> A
     state: dict[str, int] = {}
     stack: list[str] = []
 
@@ -108,7 +117,7 @@ def test_no_import_cycle_between_modules():
         for n in sorted(graph[m]):
             if state.get(n) == 1:
                 cyc = stack[stack.index(n):] + [n]
-                # a package __init__ re-exporting its submodules appears as pkg -> sub -> pkg: skip those
+                # a submodule reaching its own package's __init__ (which imports it back) is not a cycle of code
                 if not any(modules[c].name == "__init__.py" for c in cyc[:-1]):
                     raise AssertionError("import cycle: " + " -> ".join(cyc))
             elif n not in state:

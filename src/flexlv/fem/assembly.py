@@ -17,6 +17,7 @@ import scipy.sparse as sp
 
 from ..errors import FlexlvError
 from ..limits import check_mesh
+from ..model import StructuralModel
 from ..vehicle import Vehicle
 from .component import BeamComponent
 from .element import COMPONENTS, rigid_body_shapes
@@ -245,8 +246,6 @@ def fem_model(vehicle: Vehicle):
     >>> round(float(fem.frequencies(4)[3]), 2)
     6.26
     """
-    from ..model import StructuralModel
-
     check_mesh(vehicle)
     parts = PartsFE(vehicle)
     L = parts.elimination_matrix()

@@ -8,6 +8,7 @@ from typing import Any, Mapping
 
 from ..errors import VehicleError
 from ._checks import Literal, agrees_to_printed_digits, literal_of, number, plain, positive, significant_figures, where
+from .elements import Engine, Joint, PitchProgram, Station, validate_pitch_program
 from .masses import DistributedMass, LumpedMass
 from .parts import Part, Segment
 from .study import StudySettings
@@ -177,7 +178,6 @@ def vehicle_from_dict(cls, data: Mapping[str, Any], source: str | None = None):
             main = parts[0].name
 
     joints = []
-    from .core import Engine, Joint, PitchProgram, Station, validate_pitch_program
     for i, raw in enumerate(_array(data, "joints", w)):
         d = _table(raw, f"joints[{i}]", {"parts", "z_m", "type"}, {"parts", "z_m"}, w)
         pp = d["parts"]
