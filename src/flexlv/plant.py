@@ -67,6 +67,16 @@ def inertia_relief_projector(model: StructuralModel) -> np.ndarray:
 
     Applied to a load, it removes the part that accelerates the vehicle as a
     rigid body: ``T_g^T (I - M T_g T_g^T) F = 0`` for mass-normalised T_g.
+
+    Parameters
+    ----------
+    model : StructuralModel
+        FEM or reduced model; its exact rigid-body modes are used when it can
+        represent them, else its eigen-solution's rigid modes.
+
+    Returns
+    -------
+    ndarray, shape (n_dofs, n_dofs)
     """
     Tg = model.rigid_body_modes()
     if Tg is None:  # a model without the vehicle's rigid motions: its eigen-solution's rigid modes
@@ -84,6 +94,15 @@ def signal_name(name: str) -> str:
 
     Only the decimal point of a ``z<metres>`` station is rewritten; every
     other name is returned unchanged.
+
+    Parameters
+    ----------
+    name : str
+        Output name as the user typed it.
+
+    Returns
+    -------
+    str
 
     Examples
     --------
@@ -206,6 +225,15 @@ class ModalPlant:
         transfer function changes by at most that fraction of the largest
         modal residue, and the state dimension (hence the cost of slycot's
         H-infinity norm, cubic in it) shrinks.
+
+        Parameters
+        ----------
+        rtol : float
+            Relative coupling below which a mode is dropped (default :data:`MINIMAL_RTOL`).
+
+        Returns
+        -------
+        ModalPlant
         """
         coupling = np.linalg.norm(self.C, axis=0) * np.linalg.norm(self.B, axis=1)
         keep = coupling > rtol * coupling.max() if coupling.size and coupling.max() > 0 else np.ones(self.n_modes, bool)
@@ -256,7 +284,17 @@ class ModalPlant:
         return first + [f"etadot_{l}" for l in self.mode_labels]
 
     def to_statespace(self, name: str | None = None) -> control.StateSpace:
-        """The python-control plant with named inputs, outputs and states."""
+        """The python-control plant with named inputs, outputs and states.
+
+        Parameters
+        ----------
+        name : str, optional
+            System name (default: :attr:`system_name`, unique per model, method and signals).
+
+        Returns
+        -------
+        control.StateSpace
+        """
         A, B, C, D = self.state_space_matrices()
         return control.ss(A, B, C, D, inputs=list(self.input_names), outputs=list(self.output_names),
                           states=self.state_labels(), name=name or self.system_name)
@@ -354,10 +392,25 @@ def default_outputs(model: StructuralModel) -> list[str]:
 def modal_plant(model: StructuralModel, inputs: Sequence[str] | None = None,
                 outputs: Sequence[str] | None = None, damping=None, rigid_body: bool = True,
                 n_modes: int | None = None, minimal: bool = False) -> ModalPlant:
-    """The modal-coordinate plant of a structural model (see :func:`plant`).
+    """The modal-coordinate plant of a structural model: the numbers behind :func:`plant`.
 
-    ``minimal=True`` returns :meth:`ModalPlant.pruned` (tolerance
-    :data:`MINIMAL_RTOL`).
+    Parameters
+    ----------
+    model : StructuralModel
+    inputs, outputs : sequence of str, optional
+        Signal names as for :func:`plant`.
+    damping : None, float, sequence or Rayleigh
+        Modal damping ratio(s) of the elastic modes, or Rayleigh damping.
+    rigid_body : bool
+        Free-flying (True) or flexible plant of Eq. (32) (False).
+    n_modes : int, optional
+        Modes kept (default: all of a dense model).
+    minimal : bool
+        Return :meth:`ModalPlant.pruned` (tolerance :data:`MINIMAL_RTOL`).
+
+    Returns
+    -------
+    ModalPlant
     """
     if not isinstance(model, StructuralModel):
         raise FlexlvError(f"plant() takes a structural model (flexlv.fem_model or flexlv.reduce), "

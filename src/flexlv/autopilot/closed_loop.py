@@ -50,8 +50,20 @@ class ClosedLoopFlight:
 
 
 def closed_loop(plant: PitchPlant, autopilot: Autopilot) -> control.StateSpace:
-    """The attitude loop by ``control.interconnect``: inputs ``theta_cmd, q_cmd`` (and ``delta_nl``, an
-    additive gimbal-angle disturbance), outputs ``theta_s, q_s, accel, delta_act, delta_cmd``."""
+    """The attitude loop by ``control.interconnect``.
+
+    Parameters
+    ----------
+    plant : PitchPlant
+    autopilot : Autopilot
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``theta_cmd, q_cmd`` (rad, rad/s) and ``delta_nl`` (an additive
+        gimbal-angle disturbance, rad); outputs ``theta_s, q_s, accel,
+        delta_act, delta_cmd``.
+    """
     veh = plant.system()
     act = autopilot.actuator.system()
     ap = autopilot.controller()
@@ -64,7 +76,17 @@ def closed_loop(plant: PitchPlant, autopilot: Autopilot) -> control.StateSpace:
 
 
 def closed_loop_poles(plant: PitchPlant, autopilot: Autopilot) -> np.ndarray:
-    """Poles of the closed loop (eigenvalues of the interconnected A)."""
+    """Poles of the closed loop (eigenvalues of the interconnected A, 1/s).
+
+    Parameters
+    ----------
+    plant : PitchPlant
+    autopilot : Autopilot
+
+    Returns
+    -------
+    ndarray of complex
+    """
     return np.linalg.eigvals(closed_loop(plant, autopilot).A)
 
 
