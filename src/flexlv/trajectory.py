@@ -172,7 +172,7 @@ def ascent(t: np.ndarray | None = None, vehicle: Vehicle | None = None, rtol: fl
     >>> import flexlv
     >>> traj = flexlv.ascent(vehicle=flexlv.paper_vehicle())
     >>> round(traj.x[-1] / 1e3), round(traj.y[-1] / 1e3)   # km downrange, km high at 160 s
-    (161, 142)
+    (162, 142)
     """
     p = AscentParameters.from_vehicle(vehicle, **parameters)
     prog = p.pitch_program

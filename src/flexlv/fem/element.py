@@ -46,7 +46,7 @@ def frame_element(E_Pa: float, A_m2: float, I_m4: float, density_kg_m3: float,
     Examples
     --------
     >>> K, M = frame_element(72e9, 1.2177, 1.5902, 2710.0, 1.0)
-    >>> bool(np.allclose(K, K.T)), round(M[[1, 4]][:, [1, 4]].sum(), 3)
+    >>> bool(np.allclose(K, K.T)), round(float(M[[1, 4]][:, [1, 4]].sum()), 3)   # axial mass = rho A l
     (True, 3299.967)
     """
     l = length_m
