@@ -21,7 +21,36 @@ class VehicleError(FlexlvError):
 
 
 def check_time_grid(t, name: str = "t"):
-    """A 1-D, finite, strictly increasing time grid (s) as a float array, or a FlexlvError naming the sample."""
+    """Check a time grid: 1-D, at least two samples, finite and strictly increasing.
+
+    Parameters
+    ----------
+    t : array_like
+        Times (s).
+    name : str
+        Name of the grid in the error message (e.g. the option ``--t``).
+
+    Returns
+    -------
+    ndarray of float, shape (n,)
+        ``t`` as a float array.
+
+    Raises
+    ------
+    FlexlvError
+        If ``t`` is not 1-D with at least two times, has a non-finite value,
+        or is not strictly increasing (the message names the first offending
+        sample and its time).
+
+    Examples
+    --------
+    >>> check_time_grid([0, 0.5, 1.0]).tolist()
+    [0.0, 0.5, 1.0]
+    >>> check_time_grid([0.0, 1.0, 1.0])
+    Traceback (most recent call last):
+    ...
+    flexlv.errors.FlexlvError: time grid must be strictly increasing: t[2] = 1 s follows 1 s
+    """
     import numpy as np
 
     t = np.asarray(t, dtype=float)
@@ -39,7 +68,34 @@ def check_time_grid(t, name: str = "t"):
 
 # Small checks for scalar options and arguments (the CLI names the option, e.g. "--dt").
 def check_finite(value, name: str) -> float:
-    """``value`` as a finite float, or a FlexlvError naming ``name``."""
+    """Convert a value to a finite float.
+
+    Parameters
+    ----------
+    value : object
+        Anything ``float()`` accepts (number or numeric string).
+    name : str
+        Name of the field or option in the error message.
+
+    Returns
+    -------
+    float
+        ``float(value)``.
+
+    Raises
+    ------
+    FlexlvError
+        If ``value`` is not a number, or is NaN or infinite.
+
+    Examples
+    --------
+    >>> check_finite("2.5", "--dt")
+    2.5
+    >>> check_finite(float("nan"), "--dt")
+    Traceback (most recent call last):
+    ...
+    flexlv.errors.FlexlvError: --dt must be a finite number, got nan
+    """
     import math
 
     try:
@@ -52,7 +108,39 @@ def check_finite(value, name: str) -> float:
 
 
 def check_positive(value, name: str, unit: str = "", allow_zero: bool = False) -> float:
-    """A finite value > 0 (or >= 0 with ``allow_zero``); ``unit`` is only for the message."""
+    """Check that a value is a finite number > 0 (or >= 0 with ``allow_zero``).
+
+    Parameters
+    ----------
+    value : object
+        Number to check (anything ``float()`` accepts).
+    name : str
+        Name of the field or option in the error message.
+    unit : str
+        Unit shown in the error message only (e.g. ``"Hz"``); no conversion.
+    allow_zero : bool
+        Accept 0 as well.
+
+    Returns
+    -------
+    float
+        ``value`` as a float.
+
+    Raises
+    ------
+    FlexlvError
+        If ``value`` is not a finite number, or is negative (or zero without
+        ``allow_zero``).
+
+    Examples
+    --------
+    >>> check_positive(3, "--fmax", "Hz")
+    3.0
+    >>> check_positive(0, "--fmax", "Hz")
+    Traceback (most recent call last):
+    ...
+    flexlv.errors.FlexlvError: --fmax must be > 0 Hz, got 0
+    """
     x = check_finite(value, name)
     if x < 0 or (x == 0 and not allow_zero):
         bound = ">= 0" if allow_zero else "> 0"
@@ -61,7 +149,40 @@ def check_positive(value, name: str, unit: str = "", allow_zero: bool = False) -
 
 
 def check_range(value, name: str, lo: float, hi: float, unit: str = "", hi_open: bool = False) -> float:
-    """A finite value in ``[lo, hi]`` (``[lo, hi)`` with ``hi_open``)."""
+    """Check that a value is a finite number in ``[lo, hi]`` (``[lo, hi)`` with ``hi_open``).
+
+    Parameters
+    ----------
+    value : object
+        Number to check (anything ``float()`` accepts).
+    name : str
+        Name of the field or option in the error message.
+    lo, hi : float
+        Bounds, in the unit of ``value``; ``lo`` is always included.
+    unit : str
+        Unit shown in the error message only; no conversion.
+    hi_open : bool
+        Exclude ``hi`` itself.
+
+    Returns
+    -------
+    float
+        ``value`` as a float.
+
+    Raises
+    ------
+    FlexlvError
+        If ``value`` is not a finite number or lies outside the interval.
+
+    Examples
+    --------
+    >>> check_range(0.02, "--zeta", 0.0, 1.0, hi_open=True)
+    0.02
+    >>> check_range(1.0, "--zeta", 0.0, 1.0, hi_open=True)
+    Traceback (most recent call last):
+    ...
+    flexlv.errors.FlexlvError: --zeta must be in [0, 1), got 1
+    """
     x = check_finite(value, name)
     if x < lo or x > hi or (hi_open and x == hi):
         u = f" {unit}" if unit else ""
@@ -70,7 +191,40 @@ def check_range(value, name: str, lo: float, hi: float, unit: str = "", hi_open:
 
 
 def check_int_range(value, name: str, lo: int = 1, hi: int | None = None, what: str = "") -> int:
-    """An integer in ``[lo, hi]``; ``what`` says what the limit ``hi`` is (e.g. "the model's DoFs")."""
+    """Check that a value is an integer in ``[lo, hi]``.
+
+    Parameters
+    ----------
+    value : int
+        Integer to check; a ``bool`` or a float (even ``3.0``) is rejected.
+    name : str
+        Name of the field or option in the error message.
+    lo : int
+        Smallest accepted value.
+    hi : int, optional
+        Largest accepted value; no upper limit if None.
+    what : str
+        What the limit ``hi`` is, for the message (e.g. ``"the model's DoFs"``).
+
+    Returns
+    -------
+    int
+        ``value`` unchanged.
+
+    Raises
+    ------
+    FlexlvError
+        If ``value`` is not an ``int``, or is below ``lo`` or above ``hi``.
+
+    Examples
+    --------
+    >>> check_int_range(4, "--modes", hi=10)
+    4
+    >>> check_int_range(12, "--modes", hi=10, what="the model's modes")
+    Traceback (most recent call last):
+    ...
+    flexlv.errors.FlexlvError: --modes must be at most 10 (the model's modes), got 12
+    """
     if isinstance(value, bool) or not isinstance(value, int):
         raise FlexlvError(f"{name} must be an integer, got {value!r}")
     if value < lo:
@@ -81,21 +235,106 @@ def check_int_range(value, name: str, lo: int = 1, hi: int | None = None, what: 
 
 
 def check_choice(value, name: str, choices) -> str:
-    """One of ``choices`` (the message lists them)."""
+    """Check that a value is one of a set of choices.
+
+    Parameters
+    ----------
+    value : str
+        Value to check.
+    name : str
+        Name of the field or option in the error message.
+    choices : collection
+        Accepted values (listed in the error message, in their order).
+
+    Returns
+    -------
+    str
+        ``value`` unchanged.
+
+    Raises
+    ------
+    FlexlvError
+        If ``value`` is not in ``choices``.
+
+    Examples
+    --------
+    >>> check_choice("cb", "--method", ["cb", "fi"])
+    'cb'
+    >>> check_choice("xx", "--method", ["cb", "fi"])
+    Traceback (most recent call last):
+    ...
+    flexlv.errors.FlexlvError: --method: unknown value 'xx'; use one of cb, fi
+    """
     if value not in choices:
         raise FlexlvError(f"{name}: unknown value {value!r}; use one of {', '.join(map(str, choices))}")
     return value
 
 
 def check_nonempty(value: str, name: str, hint: str = "") -> str:
-    """A string that is not empty or blank."""
+    """Check that a value is a string that is neither empty nor blank.
+
+    Parameters
+    ----------
+    value : str
+        String to check.
+    name : str
+        Name of the field or option in the error message.
+    hint : str
+        What to do instead, appended to the message after ``"; "``.
+
+    Returns
+    -------
+    str
+        ``value`` unchanged.
+
+    Raises
+    ------
+    FlexlvError
+        If ``value`` is not a ``str`` or contains only whitespace.
+
+    Examples
+    --------
+    >>> check_nonempty("  ", "--title", "give a title")
+    Traceback (most recent call last):
+    ...
+    flexlv.errors.FlexlvError: --title is empty; give a title
+    """
     if not isinstance(value, str) or not value.strip():
         raise FlexlvError(f"{name} is empty{'; ' + hint if hint else ''}")
     return value
 
 
 def check_sample_count(n_samples: int, name: str, limit: int, fix: str) -> int:
-    """At most ``limit`` samples of a grid, or a FlexlvError with the size and ``fix`` (what to change)."""
+    """Check that a grid needs at most ``limit`` samples.
+
+    Parameters
+    ----------
+    n_samples : int
+        Number of samples the grid would have.
+    name : str
+        Name of the grid or option in the error message.
+    limit : int
+        Largest accepted number of samples.
+    fix : str
+        What to change to reduce the size, appended to the message.
+
+    Returns
+    -------
+    int
+        ``n_samples`` unchanged.
+
+    Raises
+    ------
+    FlexlvError
+        If ``n_samples > limit`` (the message gives both counts and ``fix``).
+
+    Examples
+    --------
+    >>> check_sample_count(2_000_000, "--dt", 1_000_000, "use a larger --dt")
+    Traceback (most recent call last):
+    ...
+    flexlv.errors.FlexlvError: --dt would need 2,000,000 samples, more than the limit of 1,000,000; use a larger --dt
+    """
     if n_samples > limit:
         raise FlexlvError(f"{name} would need {n_samples:,} samples, more than the limit of {limit:,}; {fix}")
     return n_samples
