@@ -11,7 +11,26 @@ __all__ = ["format_table", "csv_text", "fmt"]
 
 
 def fmt(value, digits: int = 6) -> str:
-    """A cell: floats with ``digits`` significant digits, NaN as '-'."""
+    """Format one table cell: floats with ``digits`` significant digits, NaN as '-'.
+
+    Parameters
+    ----------
+    value : object
+        Cell value; a ``float`` is formatted with ``%g``, anything else with
+        ``str``.
+    digits : int
+        Significant digits of a float.
+
+    Returns
+    -------
+    str
+        The cell text.
+
+    Examples
+    --------
+    >>> fmt(3.14159265, 3), fmt(float("nan")), fmt(7)
+    ('3.14', '-', '7')
+    """
     if isinstance(value, float):
         if math.isnan(value):
             return "-"
@@ -20,7 +39,32 @@ def fmt(value, digits: int = 6) -> str:
 
 
 def format_table(headers: Sequence[str], rows: Iterable[Sequence], digits: int = 6) -> str:
-    """A column-aligned text table a person can scan."""
+    """Format rows as a column-aligned plain-text table a person can scan.
+
+    Parameters
+    ----------
+    headers : sequence of str
+        Column titles.
+    rows : iterable of sequence
+        One sequence of cell values per row, in the column order of
+        ``headers``; each cell is formatted with :func:`fmt`.
+    digits : int
+        Significant digits of float cells.
+
+    Returns
+    -------
+    str
+        Header line, a rule of dashes and one line per row, every column
+        right-aligned to its widest cell; no trailing newline.
+
+    Examples
+    --------
+    >>> print(format_table(["mode", "f (Hz)"], [[1, 2.3456789], [2, float("nan")]], digits=3))
+    mode  f (Hz)
+    ----  ------
+       1    2.35
+       2       -
+    """
     body = [[fmt(v, digits) for v in row] for row in rows]
     widths = [max(len(h), *(len(r[i]) for r in body)) if body else len(h) for i, h in enumerate(headers)]
     line = "  ".join(h.rjust(w) for h, w in zip(headers, widths))
@@ -30,7 +74,28 @@ def format_table(headers: Sequence[str], rows: Iterable[Sequence], digits: int =
 
 
 def csv_text(headers: Sequence[str], rows: Iterable[Sequence]) -> str:
-    """CSV with full float precision."""
+    """Format rows as CSV text with full float precision.
+
+    Parameters
+    ----------
+    headers : sequence of str
+        Column titles (the first line).
+    rows : iterable of sequence
+        One sequence of cell values per row; floats are written with
+        ``repr`` (round-trip precision), other values as the csv module
+        writes them.
+
+    Returns
+    -------
+    str
+        The CSV text, one ``\n``-terminated line per row after the header.
+
+    Examples
+    --------
+    >>> print(csv_text(["mode", "f_hz"], [[1, 0.1 + 0.2]]), end="")
+    mode,f_hz
+    1,0.30000000000000004
+    """
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(headers)

@@ -122,7 +122,27 @@ def blas_threads():
 
 
 def limit_blas_threads(fn):
-    """Decorator form of :func:`blas_threads`."""
+    """Decorator form of :func:`blas_threads`: run ``fn`` with the BLAS pools limited.
+
+    Parameters
+    ----------
+    fn : callable
+        Function to wrap.
+
+    Returns
+    -------
+    callable
+        A wrapper (with ``fn``'s name and docstring) that calls ``fn`` inside
+        a :func:`blas_threads` block and returns its result.
+
+    Examples
+    --------
+    >>> @limit_blas_threads
+    ... def double(x):
+    ...     return 2 * x
+    >>> double(21)
+    42
+    """
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         with blas_threads():

@@ -26,7 +26,27 @@ DEFAULT_DT_S = 0.1
 
 
 def pitch_angle(program: PitchProgram, t: np.ndarray) -> np.ndarray:
-    """theta(t) (rad) of a piecewise-linear program; constant beyond its ends."""
+    """Pitch angle theta(t) of a piecewise-linear program, constant beyond its ends.
+
+    Parameters
+    ----------
+    program : PitchProgram
+        Breakpoint times (s) and pitch angles from the horizontal (deg).
+    t : array_like
+        Times (s) at which to evaluate the program.
+
+    Returns
+    -------
+    ndarray
+        Pitch angle (rad) at each time of ``t``, linearly interpolated between
+        breakpoints.
+
+    Examples
+    --------
+    >>> from flexlv.vehicle.core import PitchProgram
+    >>> np.rad2deg(pitch_angle(PitchProgram(), [0.0, 47.0, 200.0])).round(6).tolist()
+    [90.0, 60.0, 30.0]
+    """
     return np.deg2rad(np.interp(t, program.times_s, program.theta_deg))
 
 
@@ -133,7 +153,27 @@ class Ascent:
 
 
 def flight_path_angle(vx: np.ndarray, vy: np.ndarray, ax: np.ndarray, ay: np.ndarray) -> np.ndarray:
-    """gamma = atan2(vy, vx); at zero speed the direction of the acceleration (no 0/0)."""
+    """Flight-path angle gamma = atan2(vy, vx); at zero speed, the direction of the acceleration.
+
+    Parameters
+    ----------
+    vx, vy : array_like
+        Horizontal (downrange) and vertical velocity (m/s).
+    ax, ay : array_like
+        Horizontal and vertical acceleration (m/s^2), used where
+        ``vx == vy == 0`` (e.g. at lift-off) so that the angle is defined.
+
+    Returns
+    -------
+    ndarray
+        Flight-path angle from the horizontal (rad), elementwise.
+
+    Examples
+    --------
+    >>> np.rad2deg(flight_path_angle(np.array([0.0, 1.0]), np.array([0.0, 1.0]),
+    ...                              np.array([0.0, 0.0]), np.array([5.0, 5.0]))).tolist()
+    [90.0, 45.0]
+    """
     at_rest = (vx == 0) & (vy == 0)
     return np.where(at_rest, np.arctan2(ay, ax), np.arctan2(vy, vx))
 
