@@ -91,7 +91,36 @@ class PitchProgram:
 
 
 def validate_pitch_program(times_s, theta_deg, source: str | None) -> None:
-    """Raise :class:`VehicleError` unless the breakpoints define a program."""
+    """Check that breakpoints define a piecewise-linear pitch program.
+
+    Parameters
+    ----------
+    times_s : sequence of float
+        Breakpoint times (s); at least two, finite and strictly increasing.
+    theta_deg : sequence of float
+        Pitch angle from the horizontal at each breakpoint (deg), finite,
+        as many as ``times_s``.
+    source : str or None
+        File the breakpoints came from, named in the error message.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    VehicleError
+        If either is not a list of numbers, the lengths differ or are below
+        two, a value is not a finite number, or the times do not increase.
+
+    Examples
+    --------
+    >>> validate_pitch_program([0.0, 10.0], [90.0, 80.0], None)
+    >>> validate_pitch_program([0.0, 0.0], [90.0, 80.0], "v.toml")
+    Traceback (most recent call last):
+    ...
+    flexlv.errors.VehicleError: pitch program times_s in v.toml must be strictly increasing: times_s[1] = 0.0 follows 0.0
+    """
     w = where(source)
     for name, v, unit in (("times_s", times_s, "times (s)"), ("theta_deg", theta_deg, "angles (deg)")):
         if isinstance(v, (str, bytes)) or not hasattr(v, "__len__"):
@@ -173,7 +202,28 @@ class Vehicle:
         return tuple(p.name for p in self.parts)
 
     def part(self, name: str) -> Part:
-        """The part called ``name`` (error lists the valid names)."""
+        """Return the part called ``name``.
+
+        Parameters
+        ----------
+        name : str
+            Part name, one of :attr:`part_names`.
+
+        Returns
+        -------
+        Part
+
+        Raises
+        ------
+        VehicleError
+            If no part has that name (the message lists the valid names).
+
+        Examples
+        --------
+        >>> import flexlv
+        >>> flexlv.paper_vehicle().part("core").length_m
+        55.0
+        """
         for p in self.parts:
             if p.name == name:
                 return p
@@ -182,9 +232,47 @@ class Vehicle:
         )
 
     def lumped_masses_on(self, part: str) -> tuple[LumpedMass, ...]:
+        """Return the lumped masses attached to one part.
+
+        Parameters
+        ----------
+        part : str
+            Part name (not checked: an unknown name gives an empty tuple).
+
+        Returns
+        -------
+        tuple of LumpedMass
+            The vehicle's lumped masses whose ``part`` is ``part``, in file
+            order.
+
+        Examples
+        --------
+        >>> from flexlv.vehicle import example_vehicle
+        >>> [m.name for m in example_vehicle("stepped_tanks").lumped_masses_on("core")]
+        ['core_engine', 'payload']
+        """
         return tuple(m for m in self.lumped_masses if m.part == part)
 
     def distributed_masses_on(self, part: str) -> tuple[DistributedMass, ...]:
+        """Return the distributed (non-structural) masses on one part.
+
+        Parameters
+        ----------
+        part : str
+            Part name (not checked: an unknown name gives an empty tuple).
+
+        Returns
+        -------
+        tuple of DistributedMass
+            The vehicle's distributed masses whose ``part`` is ``part``, in
+            file order.
+
+        Examples
+        --------
+        >>> from flexlv.vehicle import example_vehicle
+        >>> [m.name for m in example_vehicle("stepped_tanks").distributed_masses_on("booster1")]
+        ['booster1_propellant']
+        """
         return tuple(m for m in self.distributed_masses if m.part == part)
 
     # ----------------------------------------------------------------- masses
@@ -246,6 +334,30 @@ class Vehicle:
         return named + (Station("cg", self.main_part, self.mass_centre_z_m),)
 
     def station(self, name: str) -> Station:
+        """Return the named station ``name``, ``cg`` included.
+
+        Parameters
+        ----------
+        name : str
+            Station name, one of :meth:`all_stations` (bare ``z`` stations
+            are resolved elsewhere, not here).
+
+        Returns
+        -------
+        Station
+
+        Raises
+        ------
+        VehicleError
+            If no station has that name (the message lists the valid names).
+
+        Examples
+        --------
+        >>> import flexlv
+        >>> s = flexlv.paper_vehicle().station("nose")
+        >>> s.part, s.z_m
+        ('core', 55.0)
+        """
         for s in self.all_stations():
             if s.name == name:
                 return s
@@ -266,10 +378,32 @@ class Vehicle:
         return derived_settings(self.study, self)
 
     def refined(self, factor: int) -> "Vehicle":
-        """The same vehicle with every part's (segment's) element count multiplied by ``factor``.
+        """Return the same vehicle with every part's (segment's) element count multiplied by ``factor``.
 
         Joints, engines and stations stay on nodes because they sat on nodes
         of the coarse mesh.  Retained-mode counts are kept as they are.
+
+        Parameters
+        ----------
+        factor : int
+            Mesh refinement factor, >= 1.
+
+        Returns
+        -------
+        Vehicle
+            The refined vehicle, named ``"<name> (mesh x<factor>)"``.
+
+        Raises
+        ------
+        VehicleError
+            If ``factor`` is not an integer >= 1, or a part would get more
+            than ``MAX_ELEMENTS`` elements.
+
+        Examples
+        --------
+        >>> import flexlv
+        >>> [p.n_elements for p in flexlv.paper_vehicle().refined(2).parts]
+        [30, 110, 30]
         """
         if isinstance(factor, bool) or not isinstance(factor, int) or factor < 1:
             raise VehicleError(f"refinement factor must be an integer >= 1, got {factor!r}")
@@ -510,14 +644,50 @@ def paper_vehicle() -> Vehicle:
 
 
 def example_vehicle_file(name: str) -> Path:
-    """Path of the shipped example vehicle ``name`` (one of :data:`EXAMPLE_VEHICLES`)."""
+    """Return the path of a shipped example vehicle file.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`EXAMPLE_VEHICLES`.
+
+    Returns
+    -------
+    pathlib.Path
+        The ``<name>.toml`` file in ``flexlv/data/examples``.
+
+    Raises
+    ------
+    VehicleError
+        If ``name`` is not an example (the message lists them).
+
+    Examples
+    --------
+    >>> example_vehicle_file("two_part").name
+    'two_part.toml'
+    """
     if name not in EXAMPLE_VEHICLES:
         raise VehicleError(f"unknown example vehicle {name!r}; examples: {', '.join(EXAMPLE_VEHICLES)}")
     return Path(str(resources.files("flexlv") / "data" / "examples" / f"{name}.toml"))
 
 
 def example_vehicle(name: str) -> Vehicle:
-    """A shipped example vehicle: ``single_beam``, ``two_part``, ``five_part`` or ``stepped_tanks``.
+    """Load a shipped example vehicle: ``single_beam``, ``two_part``, ``five_part`` or ``stepped_tanks``.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`EXAMPLE_VEHICLES`.
+
+    Returns
+    -------
+    Vehicle
+        The vehicle read from :func:`example_vehicle_file` ``(name)``.
+
+    Raises
+    ------
+    VehicleError
+        If ``name`` is not an example.
 
     Examples
     --------

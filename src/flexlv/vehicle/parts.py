@@ -182,11 +182,48 @@ class Part:
         return out
 
     def node_z(self, node_idx: int) -> float:
-        """Station (m) of node ``node_idx`` (0 at the bottom)."""
+        """Return the station of one node of the part's mesh.
+
+        Parameters
+        ----------
+        node_idx : int
+            Node index, 0 at the bottom, ``n_elements`` at the top (negative
+            indices count from the top, as in numpy).
+
+        Returns
+        -------
+        float
+            Station ``z`` of the node (m).
+
+        Examples
+        --------
+        >>> import flexlv
+        >>> flexlv.paper_vehicle().part("core").node_z(14)
+        14.0
+        """
         return float(self.node_stations_m[node_idx])
 
     def node_at(self, z_m: float) -> int | None:
-        """Index of the node at station ``z_m``, or None if no node is there."""
+        """Return the index of the node at a station, if a node is there.
+
+        Parameters
+        ----------
+        z_m : float
+            Station (m).
+
+        Returns
+        -------
+        int or None
+            Index of the nearest node if it lies within ``NODE_TOL`` times the
+            part length (at least 1 m) of ``z_m``, else None.
+
+        Examples
+        --------
+        >>> import flexlv
+        >>> b = flexlv.paper_vehicle().part("booster1")   # 15 elements of 1 m
+        >>> b.node_at(1.0), b.node_at(1.5)
+        (1, None)
+        """
         z = self.node_stations_m
         k = int(np.argmin(np.abs(z - z_m)))
         if abs(z[k] - z_m) <= NODE_TOL * max(self.length_m, 1.0):
@@ -194,6 +231,26 @@ class Part:
         return None
 
     def contains(self, z_m: float) -> bool:
+        """Tell whether a station lies on the part (ends included).
+
+        Parameters
+        ----------
+        z_m : float
+            Station (m).
+
+        Returns
+        -------
+        bool
+            True if ``z_bottom_m <= z_m <= z_top_m`` within ``NODE_TOL`` times
+            the part length.
+
+        Examples
+        --------
+        >>> import flexlv
+        >>> b = flexlv.paper_vehicle().part("booster1")
+        >>> b.contains(15.0), b.contains(16.0)
+        (True, False)
+        """
         tol = NODE_TOL * self.length_m
         return self.z_bottom_m - tol <= z_m <= self.z_top_m + tol
 
@@ -220,7 +277,26 @@ class Part:
         return m, s1, s2
 
     def refined(self, factor: int) -> "Part":
-        """The same part with every segment's element count multiplied by ``factor``."""
+        """Return the same part with every segment's element count multiplied by ``factor``.
+
+        Parameters
+        ----------
+        factor : int
+            Mesh refinement factor, >= 1 (not checked here:
+            :meth:`Vehicle.refined` checks it).
+
+        Returns
+        -------
+        Part
+            The refined part; sections, bottom station and retained-mode
+            count unchanged.
+
+        Examples
+        --------
+        >>> import flexlv
+        >>> flexlv.paper_vehicle().part("booster1").refined(3).n_elements
+        45
+        """
         from dataclasses import replace
         if not self.segments:
             return replace(self, n_elements=self.n_elements * factor)

@@ -30,7 +30,24 @@ DEFAULT_FRF_INPUT = "delta"
 
 
 def bare_station_name(z_m: float) -> str:
-    """Signal spelling of a bare station on the main part: ``z30p5`` for 30.5 m, ``zm2`` for -2 m."""
+    """Return the signal spelling of a bare station on the main part.
+
+    Parameters
+    ----------
+    z_m : float
+        Station (m).
+
+    Returns
+    -------
+    str
+        ``"z"`` followed by ``z_m`` in ``%g`` format with ``-`` spelled ``m``
+        and ``.`` spelled ``p``.
+
+    Examples
+    --------
+    >>> bare_station_name(30.5), bare_station_name(-2.0)
+    ('z30p5', 'zm2')
+    """
     s = f"{z_m:g}"
     return "z" + s.replace("-", "m").replace(".", "p")
 
@@ -103,7 +120,39 @@ class StudySettings:
         return tuple(f.name for f in fields(cls))
 
     def validate(self, vehicle: "Vehicle", source: str | None = None) -> None:
-        """Raise :class:`VehicleError` unless every given field fits ``vehicle``."""
+        """Check every given field against a vehicle.
+
+        Parameters
+        ----------
+        vehicle : Vehicle
+            The vehicle the settings belong to (its stations, engines, main
+            part and pitch program bound the fields).
+        source : str, optional
+            File the settings came from, named in the error message.
+
+        Returns
+        -------
+        None
+
+        Raises
+        ------
+        VehicleError
+            If a field that is not None is malformed or does not fit the
+            vehicle: ``n_modes`` not a positive integer; an unknown or
+            repeated station or output; an FRF input that is not ``delta`` or
+            an engine's ``<engine>_lat`` / ``<engine>_ax`` (or ``delta``
+            without engines); a band not ``0 < fmin < fmax`` (Hz); a damping
+            ratio outside [0, 1); a zoom window outside the pitch program's
+            span; a sensor station off the main part.
+
+        Examples
+        --------
+        >>> import flexlv
+        >>> StudySettings(frf_damping=1.5).validate(flexlv.paper_vehicle(), "v.toml")
+        Traceback (most recent call last):
+        ...
+        flexlv.errors.VehicleError: study.frf_damping in v.toml = 1.5 must be a damping ratio in [0, 1)
+        """
         w = where(source)
         station_names = [s.name for s in vehicle.all_stations()]
         if self.n_modes is not None:
