@@ -73,7 +73,24 @@ def _dense(a) -> np.ndarray:
 
 
 def omega2_scale(K, M) -> float:
-    """Largest diagonal ratio K_ii / M_ii ((rad/s)^2): the scale of the model's top omega^2."""
+    """Return the largest diagonal ratio K_ii / M_ii: the scale of the model's top omega^2.
+
+    Parameters
+    ----------
+    K, M : ndarray or sparse matrix, shape (n, n)
+        Stiffness and mass matrices (any consistent units; flexlv's are N/m,
+        N m/rad, kg, kg m^2).
+
+    Returns
+    -------
+    float
+        ``max |K_ii| / |M_ii|`` ((rad/s)^2); a zero ``M_ii`` counts as 1e-300.
+
+    Examples
+    --------
+    >>> omega2_scale(np.diag([4.0, 9.0]), np.eye(2))
+    9.0
+    """
     kd = K.diagonal() if sp.issparse(K) else np.diag(K)
     md = M.diagonal() if sp.issparse(M) else np.diag(M)
     return float(np.max(np.abs(kd) / np.maximum(np.abs(md), 1e-300)))
@@ -131,6 +148,36 @@ def relative_residuals(K, M, lam: np.ndarray, vec: np.ndarray, n_rigid: int = 0)
     at ``n_rigid`` DoFs chosen by pivoted QR of the rigid shapes (a
     statically determinate support), so that ``r^T K_ff^-1 r_f = r^T K^+ r``.
     Rigid modes (the first ``n_rigid``) get 0; :func:`split_rigid` checks them.
+
+    Parameters
+    ----------
+    K, M : ndarray or sparse matrix, shape (n, n)
+        Stiffness and mass matrices of the pencil.
+    lam : ndarray, shape (m,)
+        Computed eigenvalues omega^2 ((rad/s)^2), rigid ones first.
+    vec : ndarray, shape (n, m)
+        Computed M-normalised modes (columns), in the order of ``lam``.
+    n_rigid : int
+        Number of leading rigid modes (exact shapes, not checked here).
+
+    Returns
+    -------
+    ndarray, shape (m,)
+        ``eta`` of each mode: 0 for the rigid modes, ``inf`` where it cannot
+        be evaluated (``phi^T K phi <= 0``).
+
+    Raises
+    ------
+    FlexlvError
+        If ``K`` (held at ``n_rigid`` DoFs) is singular, i.e. singular beyond
+        its rigid modes.
+
+    Examples
+    --------
+    >>> K = np.array([[2.0, -1.0], [-1.0, 2.0]])
+    >>> lam, vec = dense_modes(K, np.eye(2))
+    >>> bool(relative_residuals(K, np.eye(2), lam, vec).max() < 1e-14)
+    True
     """
     eta = np.zeros(lam.size)
     el = np.arange(n_rigid, lam.size)
@@ -165,6 +212,30 @@ def sturm_count(K, M, sigma: float) -> int:
     ``D = diag(U)``: the count is that of the negative pivots.  The banded FE
     matrices factor so with little fill.  Dense: ``scipy.linalg.ldl``
     (Bunch-Kaufman), counting the negative eigenvalues of its 1x1 and 2x2 blocks.
+
+    Parameters
+    ----------
+    K, M : ndarray or sparse matrix, shape (n, n)
+        Symmetric stiffness and mass matrices of the pencil.
+    sigma : float
+        Shift ((rad/s)^2), not an eigenvalue.
+
+    Returns
+    -------
+    int
+        Number of eigenvalues ``lam < sigma``.
+
+    Raises
+    ------
+    FlexlvError
+        (sparse only) If ``K - sigma M`` cannot be factored without pivoting,
+        or SuperLU pivoted anyway.
+
+    Examples
+    --------
+    >>> K = np.array([[2.0, -1.0], [-1.0, 2.0]])     # eigenvalues 1 and 3
+    >>> sturm_count(K, np.eye(2), 2.0), sturm_count(K, np.eye(2), 4.0)
+    (1, 2)
     """
     if sp.issparse(K) or sp.issparse(M):
         A = sp.csc_matrix(K - sigma * M)
@@ -203,6 +274,7 @@ def verify_modes(K, M, lam: np.ndarray, vec: np.ndarray, n_rigid: int, what: str
     Parameters
     ----------
     K, M : ndarray or sparse
+        Stiffness and mass matrices of the pencil, shape (n, n).
     lam, vec : ndarray
         Ascending omega^2 ((rad/s)^2) and M-normalised modes (columns).
     n_rigid : int
@@ -262,9 +334,41 @@ def split_rigid(lam: np.ndarray, vec: np.ndarray, M, rigid: np.ndarray | None,
     and their omega^2 set to 0.  Otherwise a mode is rigid when
     ``omega^2 < lam_tol``.
 
+    Parameters
+    ----------
+    lam : ndarray, shape (m,)
+        Ascending computed eigenvalues omega^2 ((rad/s)^2).
+    vec : ndarray, shape (n, m)
+        M-normalised modes (columns) in the order of ``lam``.
+    M : ndarray or sparse matrix, shape (n, n)
+        Mass matrix.
+    rigid : ndarray, shape (n, k), or None
+        Exact rigid-body shapes (mass-normalised, mutually M-orthogonal), or
+        None to classify by ``lam_tol`` only.  The shape test is used only if
+        exactly ``k`` computed modes, the first ``k``, lie in their span;
+        otherwise the ``lam_tol`` count stands.
+    lam_tol : float
+        Eigenvalues below this ((rad/s)^2) are rigid when the shapes are not
+        used.
+
     Returns
     -------
-    lam, vec, n_rigid
+    lam : ndarray, shape (m,)
+        A copy of ``lam`` with the rigid eigenvalues set to 0.
+    vec : ndarray, shape (n, m)
+        A copy of ``vec``; with ``rigid`` used, its first ``k`` columns are
+        ``rigid`` and the others are M-orthogonalised against them and
+        re-normalised.
+    n_rigid : int
+        Number of leading rigid modes.
+
+    Examples
+    --------
+    >>> K = np.array([[1.0, -1.0], [-1.0, 1.0]])      # free-free: eigenvalues 0 and 2
+    >>> lam, vec = dense_modes(K, np.eye(2))
+    >>> lam, vec, n_rigid = split_rigid(lam, vec, np.eye(2), np.full((2, 1), 2**-0.5), 1e-8)
+    >>> lam.round(12).tolist(), n_rigid
+    ([0.0, 2.0], 1)
     """
     lam = lam.copy()
     vec = vec.copy()
@@ -288,6 +392,22 @@ def fix_signs(vec: np.ndarray) -> np.ndarray:
 
     LAPACK's and ARPACK's signs depend on the BLAS thread count; fixing them
     makes every model built from component modes identical whatever the threads.
+
+    Parameters
+    ----------
+    vec : ndarray, shape (n, m)
+        Mode shapes (columns).
+
+    Returns
+    -------
+    ndarray, shape (n, m)
+        ``vec`` with each column multiplied by the sign of its first
+        largest-magnitude entry (a zero column is unchanged).
+
+    Examples
+    --------
+    >>> fix_signs(np.array([[1.0, 0.5], [-3.0, 0.25]])).tolist()
+    [[-1.0, 0.5], [3.0, 0.25]]
     """
     if vec.size == 0:
         return vec
@@ -304,6 +424,26 @@ def dense_modes(K, M) -> tuple[np.ndarray, np.ndarray]:
     exactly pure, instead of mixing wherever an axial and a bending mode are
     nearly degenerate, and the solve is cheaper.  Unchecked: callers verify
     the modes they keep with :func:`verify_modes` (after :func:`split_rigid`).
+
+    Parameters
+    ----------
+    K, M : ndarray or sparse matrix, shape (n, n)
+        Symmetric stiffness and positive definite mass matrices.  Only a
+        sparse pencil is split into blocks.
+
+    Returns
+    -------
+    lam : ndarray, shape (n,)
+        Ascending eigenvalues omega^2 ((rad/s)^2).
+    vec : ndarray, shape (n, n)
+        M-normalised modes (columns), signs fixed by :func:`fix_signs`.
+
+    Examples
+    --------
+    >>> K = np.array([[2.0, -1.0], [-1.0, 2.0]])
+    >>> lam, vec = dense_modes(K, np.eye(2))
+    >>> lam.round(12).tolist()
+    [1.0, 3.0]
     """
     if sp.issparse(K):
         from scipy.sparse.csgraph import connected_components
@@ -339,6 +479,38 @@ def sparse_lowest_modes(K, M, n_modes: int, n_extra: int = 0) -> tuple[np.ndarra
     3e-6 there.  At least :data:`MIN_LANCZOS_MODES` are computed.  ``n_extra`` more modes are returned for the Sturm shift of
     :func:`verify_modes` (placed between mode ``n_modes`` and the next).
     Unchecked: callers verify with :func:`verify_modes`.
+
+    Parameters
+    ----------
+    K, M : ndarray or sparse matrix, shape (n, n)
+        Symmetric stiffness and positive definite mass matrices.
+    n_modes : int
+        Number of lowest modes wanted.
+    n_extra : int
+        Extra modes above them to return (for the Sturm shift).
+
+    Returns
+    -------
+    lam : ndarray, shape (n_out,)
+        Ascending Rayleigh-Ritz eigenvalues omega^2 ((rad/s)^2), with
+        ``n_out = min(n_modes + n_extra, n - 1)``.
+    vec : ndarray, shape (n, n_out)
+        M-normalised modes (columns), signs fixed by :func:`fix_signs`.
+
+    Raises
+    ------
+    FlexlvError
+        If ARPACK fails or does not converge.
+
+    Examples
+    --------
+    >>> import scipy.sparse as sp
+    >>> n = 60                                        # fixed-free spring chain, unit masses
+    >>> K = sp.diags([-np.ones(n - 1), np.r_[2.0 * np.ones(n - 1), 1.0], -np.ones(n - 1)], [-1, 0, 1])
+    >>> lam, vec = sparse_lowest_modes(K, sp.eye(n), 2)
+    >>> exact = 4 * np.sin((2 * np.arange(1, 3) - 1) * np.pi / (2 * (2 * n + 1)))**2
+    >>> bool(np.allclose(lam, exact, rtol=1e-10))
+    True
     """
     Kc = sp.csc_matrix(K)
     Mc = sp.csc_matrix(M)
