@@ -112,8 +112,15 @@ def mesh_estimate(vehicle, n_modes: int = 60) -> MeshEstimate:
     Parameters
     ----------
     vehicle : Vehicle
+        The vehicle whose parts (and segments) set the mesh.
     n_modes : int
         Modes the Lanczos solver will be asked for (its basis has 2 n_modes + 1 vectors).
+
+    Returns
+    -------
+    MeshEstimate
+        DoFs, elements, peak memory (bytes) against the memory available now,
+        and the round-off amplification and predicted residual.
     """
     n_dofs = 0
     n_el = 0
@@ -147,6 +154,15 @@ def mesh_estimate(vehicle, n_modes: int = 60) -> MeshEstimate:
 def check_mesh(vehicle, n_modes: int = 60) -> MeshEstimate:
     """Refuse, before assembly, a mesh that cannot be held in memory or solved to flexlv's accuracy.
 
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle whose FE mesh (parts, segments, element counts) is
+        checked; no matrices are built.
+    n_modes : int
+        Modes the Lanczos solver will be asked for (sizes its basis in the
+        memory estimate).
+
     Raises
     ------
     FlexlvError
@@ -159,6 +175,13 @@ def check_mesh(vehicle, n_modes: int = 60) -> MeshEstimate:
     -------
     MeshEstimate
         The estimates, when the mesh is accepted.
+
+    Examples
+    --------
+    >>> import flexlv
+    >>> est = check_mesh(flexlv.paper_vehicle())
+    >>> est.n_elements, est.n_dofs                  # 15 + 55 + 15 elements, 3 DoFs per node
+    (85, 264)
     """
     est = mesh_estimate(vehicle, n_modes)
     name = getattr(vehicle, "name", "the vehicle")

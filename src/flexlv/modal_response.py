@@ -95,6 +95,40 @@ def modal_time_response(mp: ModalPlant, T: np.ndarray, U: np.ndarray) -> np.ndar
     Each mode costs one real all-pole ``lfilter`` pass; the numerator taps
     and the output projection are applied block-wise by matrix products, so
     no (modes x steps) array larger than one block is ever formed.
+
+    Parameters
+    ----------
+    mp : ModalPlant
+        The plant in modal coordinates (frequencies in rad/s, damping
+        coefficients in 1/s, output orders 0/1/2).
+    T : array_like, shape (n_steps,)
+        Uniform, strictly increasing time grid (s).
+    U : array_like, shape (n_inputs, n_steps)
+        Inputs at the samples of ``T``, in the plant's input units (a 1-D
+        array is taken as one input).
+
+    Returns
+    -------
+    ndarray, shape (n_outputs, n_steps)
+        Outputs at the samples of ``T``, in the order of ``mp.output_names``.
+
+    Raises
+    ------
+    FlexlvError
+        If ``T`` is not a strictly increasing, uniform grid (to
+        ``UNIFORM_RTOL``), or ``U`` does not have the shape above.
+
+    Examples
+    --------
+    A rigid mode under a unit force moves as t^2 / 2:
+
+    >>> from flexlv.plant import ModalPlant
+    >>> mp = ModalPlant(freq_rad=np.array([0.0]), damp=np.array([0.0]), B=np.array([[1.0]]),
+    ...                 C=np.array([[1.0]]), order=np.array([0]), n_rigid=1, input_names=("f",),
+    ...                 output_names=("eta",), mode_labels=("rigid",), method="toy")
+    >>> T = np.linspace(0.0, 1.0, 11)
+    >>> bool(np.allclose(modal_time_response(mp, T, np.ones((1, 11)))[0], T**2 / 2, atol=1e-14))
+    True
     """
     h = _uniform_step(T)
     U = np.atleast_2d(np.asarray(U, dtype=float))
@@ -204,6 +238,31 @@ def modal_frf(mp: ModalPlant, omega: np.ndarray) -> np.ndarray:
     ``H(jw) = (jw)^order C diag(1 / (omega_i^2 - w^2 + j w c_i)) B``; the modal
     residues ``C_oi B_ij`` are formed once and applied to the real and
     imaginary parts of the modal receptances by two real matrix products.
+
+    Parameters
+    ----------
+    mp : ModalPlant
+        The plant in modal coordinates (frequencies in rad/s, damping
+        coefficients in 1/s, output orders 0/1/2).
+    omega : array_like, shape (n_freq,)
+        Frequencies (rad/s), not checked (a rigid mode is infinite at 0).
+
+    Returns
+    -------
+    ndarray of complex, shape (n_outputs, n_inputs, n_freq)
+        Frequency response ``H(j omega)`` in output units per input unit.
+
+    Examples
+    --------
+    At resonance a mode of omega_1 = 2 rad/s and c = 0.4 1/s responds as
+    1 / (j omega_1 c):
+
+    >>> from flexlv.plant import ModalPlant
+    >>> mp = ModalPlant(freq_rad=np.array([2.0]), damp=np.array([0.4]), B=np.array([[1.0]]),
+    ...                 C=np.array([[1.0]]), order=np.array([0]), n_rigid=0, input_names=("f",),
+    ...                 output_names=("eta",), mode_labels=("mode 1",), method="toy")
+    >>> complex(modal_frf(mp, np.array([2.0]))[0, 0, 0])
+    -1.25j
     """
     omega = np.asarray(omega, dtype=float)
     s = 1j * omega
