@@ -187,11 +187,68 @@ class StructuralModel:
         return self.modal_analysis(min(self.n_dofs, 10)).n_rigid
 
     def frequencies(self, n: int | None = None, rigid_tol: float = RIGID_TOL) -> np.ndarray:
-        """Lowest ``n`` natural frequencies (Hz), rigid modes exactly 0."""
+        """Return the lowest ``n`` natural frequencies (Hz), rigid modes exactly 0.
+
+        Parameters
+        ----------
+        n : int, optional
+            How many (default: all for dense models, 60 for sparse ones; see
+            :meth:`modal_analysis`).
+        rigid_tol : float
+            A mode is rigid when omega^2 < rigid_tol * max(K_ii / M_ii)
+            (see :data:`RIGID_TOL`).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            Ascending natural frequencies (Hz).
+
+        Raises
+        ------
+        FlexlvError
+            If ``n`` is not an integer in [1, n_dofs], ``rigid_tol`` is not
+            positive, or the eigen-solution fails its checks.
+
+        Examples
+        --------
+        >>> import flexlv
+        >>> from flexlv.fem.assembly import fem_model
+        >>> fem_model(flexlv.paper_vehicle()).frequencies(5).round(4).tolist()   # Table 1: 0, 0, 0, 6.2575, 16.9951
+        [0.0, 0.0, 0.0, 6.2575, 16.9951]
+        """
         return self.modal_analysis(n, rigid_tol).natural_freq
 
     def modes(self, n: int | None = None, rigid_tol: float = RIGID_TOL) -> np.ndarray:
-        """Lowest ``n`` mass-normalised mode shapes, shape (n_dofs, n)."""
+        """Return the lowest ``n`` mass-normalised mode shapes.
+
+        Parameters
+        ----------
+        n : int, optional
+            How many (default: all for dense models, 60 for sparse ones; see
+            :meth:`modal_analysis`).
+        rigid_tol : float
+            A mode is rigid when omega^2 < rigid_tol * max(K_ii / M_ii)
+            (see :data:`RIGID_TOL`).
+
+        Returns
+        -------
+        ndarray, shape (n_dofs, n)
+            Modes as columns in the model's coordinates, ``Phi^T M Phi = I``.
+
+        Raises
+        ------
+        FlexlvError
+            As :meth:`frequencies`.
+
+        Examples
+        --------
+        >>> import flexlv, numpy as np
+        >>> from flexlv.fem.assembly import fem_model
+        >>> m = fem_model(flexlv.paper_vehicle())
+        >>> Phi = m.modes(4)
+        >>> Phi.shape, bool(np.allclose(Phi.T @ (m.M @ Phi), np.eye(4)))
+        ((256, 4), True)
+        """
         return self.modal_analysis(n, rigid_tol).shapes
 
     def rigid_body_modes(self) -> np.ndarray | None:
@@ -226,7 +283,35 @@ class StructuralModel:
 
     # -------------------------------------------------- loads and outputs
     def output_matrix(self, quantity: str, station: str | float) -> np.ndarray:
-        """Row vector (n_dofs,) reading ``quantity`` (w, u, theta) at ``station``."""
+        """Return the row vector that reads one displacement at one station from the model's coordinates.
+
+        Parameters
+        ----------
+        quantity : str
+            ``"w"`` (transverse displacement, m), ``"u"`` (axial
+            displacement, m) or ``"theta"`` (rotation, rad).
+        station : str or float
+            A named station (``"nose"``, ``"cg"``, ...) or a bare ``z`` (m) on
+            the main part.
+
+        Returns
+        -------
+        ndarray, shape (n_dofs,)
+            ``c`` with ``quantity`` at ``station`` = ``c @ q``.
+
+        Raises
+        ------
+        FlexlvError
+            If the quantity or station is unknown or ``z`` is off the main
+            part.
+
+        Examples
+        --------
+        >>> import flexlv
+        >>> from flexlv.fem.assembly import fem_model
+        >>> fem_model(flexlv.paper_vehicle()).output_matrix("w", "nose").shape
+        (256,)
+        """
         return self.parts.output_row(quantity, station) @ self.recovery
 
     def engine_loads(self) -> tuple[np.ndarray, tuple[str, ...]]:
@@ -291,5 +376,25 @@ class StructuralModel:
         return 0.5 * (C + C.T)
 
     def part_displacements(self, q: np.ndarray) -> np.ndarray:
-        """Part-space displacements ``u = R q`` (rows: part DoFs)."""
+        """Return the part-space displacements ``u = R q`` of model coordinates.
+
+        Parameters
+        ----------
+        q : ndarray, shape (n_dofs,) or (n_dofs, k)
+            Model coordinates (one column per sample or mode).
+
+        Returns
+        -------
+        ndarray, shape (n_part_dofs,) or (n_part_dofs, k)
+            Displacements (m) and rotations (rad) of every part's nodes, rows
+            in part-space order (:meth:`PartsFE.dof_labels`).
+
+        Examples
+        --------
+        >>> import flexlv, numpy as np
+        >>> from flexlv.fem.assembly import fem_model
+        >>> m = fem_model(flexlv.paper_vehicle())   # 264 part DoFs, 8 removed by the joints
+        >>> m.part_displacements(np.zeros(m.n_dofs)).shape
+        (264,)
+        """
         return np.asarray(self.recovery @ q)

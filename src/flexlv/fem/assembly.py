@@ -85,14 +85,82 @@ class PartsFE:
         return sp.csr_array(sp.block_diag([c.K for c in self.components], format="csr"))
 
     def part_idx(self, name: str) -> int:
+        """Return the index of a part in vehicle order.
+
+        Parameters
+        ----------
+        name : str
+            Part name.
+
+        Returns
+        -------
+        int
+            Position of the part in ``vehicle.parts`` (and in
+            :attr:`components`).
+
+        Raises
+        ------
+        VehicleError
+            If no part has that name (the message lists the valid names).
+
+        Examples
+        --------
+        >>> import flexlv
+        >>> PartsFE(flexlv.paper_vehicle()).part_idx("core")
+        1
+        """
         self.vehicle.part(name)  # raises with the list of valid names
         return self.vehicle.part_names.index(name)
 
     def part_slice(self, part_idx: int) -> slice:
+        """Return the part-space index range of one part's DoFs.
+
+        Parameters
+        ----------
+        part_idx : int
+            Index of the part in vehicle order (:meth:`part_idx`).
+
+        Returns
+        -------
+        slice
+            ``offsets[part_idx]:offsets[part_idx + 1]``.
+
+        Examples
+        --------
+        >>> import flexlv
+        >>> PartsFE(flexlv.paper_vehicle()).part_slice(1)   # the core follows booster 1's 16 nodes
+        slice(48, 216, None)
+        """
         return slice(int(self.offsets[part_idx]), int(self.offsets[part_idx + 1]))
 
     def global_idx(self, part: str, node_idx: int, component: str) -> int:
-        """Part-space index of DoF ``component`` of node ``node_idx`` of ``part``."""
+        """Return the part-space index of one nodal DoF.
+
+        Parameters
+        ----------
+        part : str
+            Part name.
+        node_idx : int
+            Node index on the part, 0 at its bottom.
+        component : str
+            ``"w"``, ``"u"`` or ``"theta"``.
+
+        Returns
+        -------
+        int
+            Index of the DoF in part space.
+
+        Raises
+        ------
+        VehicleError
+            If the part is unknown.
+
+        Examples
+        --------
+        >>> import flexlv
+        >>> PartsFE(flexlv.paper_vehicle()).global_idx("core", 55, "theta")   # the core's last DoF
+        215
+        """
         i = self.part_idx(part)
         return int(self.offsets[i]) + self.components[i].dof_idx(node_idx, component)
 
@@ -119,7 +187,24 @@ class PartsFE:
         return _union_find_groups(self.n_dofs, list(self.joint_pairs))
 
     def interface_dofs(self, part_idx: int) -> np.ndarray:
-        """Local indices of part ``part_idx``'s DoFs that take part in a joint."""
+        """Return the local indices of one part's DoFs that take part in a joint.
+
+        Parameters
+        ----------
+        part_idx : int
+            Index of the part in vehicle order (:meth:`part_idx`).
+
+        Returns
+        -------
+        ndarray of int
+            Ascending indices into the part's own DoF vector.
+
+        Examples
+        --------
+        >>> import flexlv
+        >>> PartsFE(flexlv.paper_vehicle()).interface_dofs(0).tolist()   # w, u at z = 1 m and 14 m
+        [3, 4, 42, 43]
+        """
         sl = self.part_slice(part_idx)
         joined = np.zeros(self.n_dofs, dtype=bool)
         for a, b in self.joint_pairs:
@@ -157,7 +242,37 @@ class PartsFE:
 
     # ------------------------------------------------------ loads and outputs
     def resolve_station(self, station: str | float) -> tuple[str, float, str]:
-        """(part name, z in m, label) of a named station or a bare z on the main part."""
+        """Resolve a named station, or a bare ``z`` on the main part, to a part and station.
+
+        Parameters
+        ----------
+        station : str or float
+            A station name of the vehicle (``cg`` included), or a ``z`` (m) on
+            the main part given as a number or a numeric string.
+
+        Returns
+        -------
+        part : str
+            Part name.
+        z_m : float
+            Station (m).
+        label : str
+            The station's name, or ``"z<z>"`` (``%g``) for a bare ``z``.
+
+        Raises
+        ------
+        VehicleError
+            If a name is not a station of the vehicle.
+        FlexlvError
+            If a bare ``z`` lies outside the main part.
+
+        Examples
+        --------
+        >>> import flexlv
+        >>> pf = PartsFE(flexlv.paper_vehicle())
+        >>> pf.resolve_station("nose"), pf.resolve_station(30.5)
+        (('core', 55.0, 'nose'), ('core', 30.5, 'z30.5'))
+        """
         v = self.vehicle
         if isinstance(station, str):
             try:
@@ -177,7 +292,36 @@ class PartsFE:
         return main.name, z, f"z{z:g}"
 
     def output_row(self, quantity: str, station: str | float) -> np.ndarray:
-        """Part-space row vector c with ``quantity`` at ``station`` = c @ u."""
+        """Return the part-space row vector that reads one displacement at one station.
+
+        Parameters
+        ----------
+        quantity : str
+            ``"w"`` (m), ``"u"`` (m) or ``"theta"`` (rad).
+        station : str or float
+            As :meth:`resolve_station`.
+
+        Returns
+        -------
+        ndarray, shape (n_dofs,)
+            ``c`` with ``quantity`` at ``station`` = ``c @ u`` (the element's
+            shape functions between nodes).
+
+        Raises
+        ------
+        FlexlvError
+            If the quantity or station is unknown or off the part.
+
+        Examples
+        --------
+        Midway between two nodes ``w`` is the Hermite mean of the end values
+        and rotations:
+
+        >>> import flexlv, numpy as np
+        >>> c = PartsFE(flexlv.paper_vehicle()).output_row("w", 30.5)
+        >>> np.flatnonzero(c).tolist(), c[np.flatnonzero(c)].tolist()
+        ([138, 140, 141, 143], [0.5, 0.125, 0.5, -0.125])
+        """
         part, z, _ = self.resolve_station(station)
         return self._row_on_part(part, z, quantity)
 

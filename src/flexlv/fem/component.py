@@ -111,7 +111,26 @@ class BeamComponent:
         return sp.csr_array(M if added is None else M + added)
 
     def dof_idx(self, node_idx: int, component: str) -> int:
-        """Index of DoF ``component`` (``"w"``, ``"u"`` or ``"theta"``) of node ``node_idx``."""
+        """Return the index of one nodal DoF in the component's DoF vector.
+
+        Parameters
+        ----------
+        node_idx : int
+            Node index, 0 at the bottom of the part.
+        component : str
+            ``"w"``, ``"u"`` or ``"theta"`` (a ValueError otherwise).
+
+        Returns
+        -------
+        int
+            ``3 * node_idx`` plus 0, 1 or 2 for ``w``, ``u``, ``theta``.
+
+        Examples
+        --------
+        >>> import flexlv
+        >>> BeamComponent(flexlv.paper_vehicle().part("core")).dof_idx(2, "u")
+        7
+        """
         return DOFS_PER_NODE * node_idx + COMPONENTS.index(component)
 
     def _locate(self, z_m: float) -> tuple[int, float]:
@@ -129,10 +148,32 @@ class BeamComponent:
         ``u`` its linear shape functions, so that stations between nodes are
         read exactly as the element represents them.
 
+        Parameters
+        ----------
+        z_m : float
+            Station (m) on the part (ends included).
+        quantity : str
+            ``"w"`` (m), ``"u"`` (m) or ``"theta"`` (rad).
+
         Returns
         -------
         dof_idx : ndarray of int
+            Indices (into the component's DoFs) of the element's DoFs that
+            carry ``quantity``: 4 for ``w`` and ``theta``, 2 for ``u``.
         weights : ndarray of float
+            Shape-function values there: ``quantity = weights @ u[dof_idx]``.
+
+        Raises
+        ------
+        FlexlvError
+            If ``quantity`` is unknown or ``z_m`` is outside the part.
+
+        Examples
+        --------
+        >>> import flexlv
+        >>> idx, wts = BeamComponent(flexlv.paper_vehicle().part("core")).interpolation(30.5, "u")
+        >>> idx.tolist(), wts.tolist()                  # linear: half of each end of element 30
+        ([91, 94], [0.5, 0.5])
         """
         p = self.part
         if quantity not in QUANTITIES:
