@@ -88,7 +88,7 @@ def csv_text(headers: Sequence[str], rows: Iterable[Sequence]) -> str:
     Returns
     -------
     str
-        The CSV text, one ``\n``-terminated line per row after the header.
+        The CSV text, one newline-terminated line per row after the header.
 
     Examples
     --------
