@@ -110,7 +110,31 @@ def _contents(folder: Path):
 
 
 def folder_is_own(folder: Path, option: str = "--out") -> str | None:
-    """None if ``folder`` is empty or matches its flexlv manifest exactly; otherwise why not (one sentence)."""
+    """Tell whether a folder is flexlv's own: empty, or matching its flexlv manifest exactly.
+
+    Parameters
+    ----------
+    folder : pathlib.Path
+        An existing folder.
+    option : str
+        Command-line option named at the start of the reason (e.g. ``--out``).
+
+    Returns
+    -------
+    str or None
+        None if the folder is own; otherwise one sentence naming the first
+        file, folder or link that flexlv did not write (or that was changed
+        or removed since).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     empty = folder_is_own(Path(d))
+    ...     _ = (Path(d) / "notes.txt").write_text("mine")
+    ...     print(empty, "|", folder_is_own(Path(d)).replace(d, "D"))
+    None | --out D holds notes.txt, which flexlv did not write (no flexlv manifest)
+    """
     files, others = _contents(folder)
     if not files and not others:
         return None
@@ -164,12 +188,38 @@ def _refuse_special(path: str | os.PathLike, option: str) -> Path:
 
 
 def check_out_dir(path, option: str = "--out", force: bool = False) -> Path:
-    """Refuse an output folder that flexlv may not replace (see the module docstring); returns its absolute path.
+    """Refuse an output folder that flexlv may not replace (see the module docstring); return its absolute path.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The requested output folder (need not exist).
+    option : str
+        Command-line option named in the error messages.
+    force : bool
+        Accept an existing folder that is not flexlv's own (its files are
+        then written into it); the special folders are refused all the same.
+
+    Returns
+    -------
+    pathlib.Path
+        The absolute, unresolved path of the folder.
 
     Raises
     ------
     FlexlvError
-        With the reason and the offending file named.
+        With the reason and the offending file named: an empty path, the
+        current folder, a parent of it, the home folder, the root, a
+        symbolic link, an existing non-folder, a mount point or a folder
+        that is not flexlv's own (both without ``force``), or a parent that
+        is a file.
+
+    Examples
+    --------
+    >>> check_out_dir(".", force=True)
+    Traceback (most recent call last):
+    ...
+    flexlv.errors.FlexlvError: --out '.' is the current folder, which flexlv never replaces or fills; give a new folder name
     """
     target = _refuse_special(path, option)
     if target.is_symlink():
@@ -195,12 +245,46 @@ def check_out_dir(path, option: str = "--out", force: bool = False) -> Path:
 
 @contextlib.contextmanager
 def output_folder(path, option: str = "--out", force: bool = False, command: str = ""):
-    """Build an output folder safely: yields the staging folder to write into.
+    """Build an output folder safely: a context manager yielding the staging folder to write into.
 
     On a normal exit the manifest is written and the folder swapped in
     (or, with ``force`` on a foreign folder, the files moved into it); on an
     exception or interrupt the staging folder is removed and the target is
     untouched.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output folder, checked by :func:`check_out_dir`.
+    option : str
+        Command-line option named in the error messages.
+    force : bool
+        Write into an existing folder that is not flexlv's own (see the
+        module docstring).
+    command : str
+        The command line recorded in the manifest.
+
+    Yields
+    ------
+    pathlib.Path
+        A hidden ``.NAME.partial-*`` staging folder (empty) to write the
+        output files into.
+
+    Raises
+    ------
+    FlexlvError
+        If :func:`check_out_dir` refuses the folder, the folder cannot be
+        created, or the target stopped being flexlv's own while the output
+        was built.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     with output_folder(Path(d) / "out", command="flexlv demo") as stage:
+    ...         _ = (stage / "a.csv").write_text("x,1")
+    ...     print(sorted(p.name for p in (Path(d) / "out").iterdir()), folder_is_own(Path(d) / "out"))
+    ['.flexlv-manifest.json', 'a.csv'] None
     """
     target = check_out_dir(path, option, force)
     in_place = force and target.is_dir() and (os.path.ismount(target) or folder_is_own(target, option) is not None)
@@ -281,7 +365,42 @@ def _write_manifest_atomic(folder: Path, files: dict, command: str) -> None:
 # -------------------------------------------------------------- single files
 def check_out_file(path, option: str = "--out", force: bool = False, suffix: str = ".png",
                    what: str = "the figure") -> Path:
-    """Refuse a single-file output that flexlv may not write (see the module docstring); returns the path."""
+    """Refuse a single-file output that flexlv may not write (see the module docstring); return the path.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The requested output file.
+    option : str
+        Command-line option named in the error messages.
+    force : bool
+        Overwrite an existing file that flexlv did not write (or that was
+        changed since).
+    suffix : str
+        Required file-name ending, lower case with the dot (compared
+        case-insensitively).
+    what : str
+        What the file holds, for the error message (e.g. ``"the figure"``).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path`` as given (not made absolute).
+
+    Raises
+    ------
+    FlexlvError
+        If the path is empty, a folder, does not end in ``suffix``, exists
+        and is not recorded in the manifest beside it (without ``force``), or
+        a parent is a file.
+
+    Examples
+    --------
+    >>> check_out_file("bode.txt")
+    Traceback (most recent call last):
+    ...
+    flexlv.errors.FlexlvError: --out bode.txt: flexlv writes the figure as PNG; give a file name ending in .png
+    """
     text = os.fspath(path)
     if not text.strip():
         raise FlexlvError(f"{option} is empty; give a file name ending in {suffix}")
@@ -334,11 +453,63 @@ def _write_atomic(p: Path, write, command: str) -> Path:
 
 
 def write_figure(fig, path, command: str = "") -> Path:
-    """Save a matplotlib figure as PNG to ``path`` atomically and record it in the manifest beside it."""
+    """Save a matplotlib figure as PNG to ``path`` atomically and record it in the manifest beside it.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure (saved by :func:`flexlv.plots.save`).
+    path : str or os.PathLike
+        Target file; its folder is created if needed.  Not checked here:
+        call :func:`check_out_file` first.
+    command : str
+        The command line recorded in the manifest (empty: keep the
+        manifest's previous command).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    FlexlvError
+        If the folder or the temporary file cannot be created.
+    """
     from .. import plots
     return _write_atomic(Path(path), lambda tmp: plots.save(fig, tmp), command)
 
 
 def write_text_file(path, text: str, command: str = "") -> Path:
-    """Write ``text`` to ``path`` atomically and record it in the manifest beside it."""
+    """Write ``text`` to ``path`` atomically and record it in the manifest beside it.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Target file; its folder is created if needed.  Not checked here:
+        call :func:`check_out_file` first.
+    text : str
+        File content (written with the locale's default encoding).
+    command : str
+        The command line recorded in the manifest (empty: keep the
+        manifest's previous command).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path`` as a Path.
+
+    Raises
+    ------
+    FlexlvError
+        If the folder or the temporary file cannot be created.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     p = write_text_file(Path(d) / "table.csv", "mode,f_hz")
+    ...     print(p.read_text(), folder_is_own(Path(d)))
+    mode,f_hz None
+    """
     return _write_atomic(Path(path), lambda tmp: tmp.write_text(text), command)
