@@ -38,7 +38,25 @@ class FrequencyComparison:
         return tuple(self.natural_freq)
 
     def ratio(self, method: str) -> np.ndarray:
-        """omega'/omega_0 against the FEM (NaN for the rigid modes, whose omega_0 is 0)."""
+        """Return the frequency ratios omega'/omega_0 of one model against the FEM.
+
+        Parameters
+        ----------
+        method : str
+            One of :attr:`methods` (another name raises ``KeyError``).
+
+        Returns
+        -------
+        ndarray, shape (n_modes,)
+            Ratio per mode; NaN for the rigid modes, whose omega_0 is 0.
+
+        Examples
+        --------
+        >>> c = FrequencyComparison({"fem": np.array([0.0, 2.0]), "x": np.array([0.0, 2.2])},
+        ...                         {"fem": 10, "x": 4}, 2)
+        >>> c.ratio("x").round(12).tolist()
+        [nan, 1.1]
+        """
         f0 = self.natural_freq["fem"]
         f = self.natural_freq[method]
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -230,13 +248,67 @@ class CraigBamptonScan:
 
     def best(self, n: int = 5, key: str = "max_rel_diff", variant: str | None = None,
              hz_conversion: str | None = None) -> list[CBScanRow]:
-        """The ``n`` rows with the smallest ``key``, optionally of one variant and conversion."""
+        """Return the ``n`` rows with the smallest ``key``, optionally of one variant and conversion.
+
+        Parameters
+        ----------
+        n : int
+            Number of rows returned (fewer if fewer match).
+        key : str
+            :class:`CBScanRow` field sorted on: ``"max_rel_diff"`` or
+            ``"median_rel_diff"``; ties go to the smaller model.
+        variant : str, optional
+            Keep only rows of this key of :data:`CB_VARIANTS`.
+        hz_conversion : str, optional
+            Keep only rows of this key of :data:`CB_HZ_CONVERSIONS`.
+
+        Returns
+        -------
+        list of CBScanRow
+            Ascending in ``key``, then in ``n_dofs``.
+
+        Examples
+        --------
+        >>> rows = (CBScanRow("a", "2 pi", 4, 20, 30, 1e-3, 1e-4), CBScanRow("a", "2 pi", 6, 20, 34, 5e-4, 2e-4))
+        >>> scan = CraigBamptonScan(rows, (4, 30), "toy", (4, 6), (20,))
+        >>> [r.booster_modes for r in scan.best(1)], [r.booster_modes for r in scan.best(1, "median_rel_diff")]
+        ([6], [4])
+        """
         sel = [r for r in self.rows if (variant is None or r.variant == variant)
                and (hz_conversion is None or r.hz_conversion == hz_conversion)]
         return sorted(sel, key=lambda r: (getattr(r, key), r.n_dofs))[:n]
 
     def row(self, variant: str, booster_modes: int, core_modes: int, hz_conversion: str = "2 pi") -> CBScanRow:
-        """The row of given counts (FlexlvError if not scanned)."""
+        """Return the scanned row of given retained counts.
+
+        Parameters
+        ----------
+        variant : str
+            Key of :data:`CB_VARIANTS`.
+        booster_modes, core_modes : int
+            Fixed-interface modes kept per booster and by the core.
+        hz_conversion : str
+            Key of :data:`CB_HZ_CONVERSIONS`.
+
+        Returns
+        -------
+        CBScanRow
+
+        Raises
+        ------
+        FlexlvError
+            If the scan holds no such row.
+
+        Examples
+        --------
+        >>> scan = CraigBamptonScan((CBScanRow("a", "2 pi", 4, 20, 30, 1e-3, 1e-4),), (4, 30), "toy", (4,), (20,))
+        >>> scan.row("a", 4, 20).n_dofs
+        30
+        >>> scan.row("a", 5, 20)
+        Traceback (most recent call last):
+        ...
+        flexlv.errors.FlexlvError: no scanned row a 5/20 (2 pi); add the counts to the scan grid
+        """
         for r in self.rows:
             if (r.variant, r.booster_modes, r.core_modes, r.hz_conversion) == \
                     (variant, booster_modes, core_modes, hz_conversion):

@@ -56,7 +56,25 @@ class PublishedTable1:
         return tuple(self.natural_freq)
 
     def ratio(self, method: str) -> np.ndarray:
-        """Published omega'/omega_0 (method / published FEM); NaN for the rigid modes."""
+        """Return the published frequency ratios omega'/omega_0 of one method (method / published FEM).
+
+        Parameters
+        ----------
+        method : str
+            ``"fem"``, ``"free-interface"``, ``"fixed-interface"`` or
+            ``"double-compatible"`` (another name raises ``KeyError``).
+
+        Returns
+        -------
+        ndarray, shape (30,)
+            Ratio per mode; NaN for the rigid modes (published FEM value 0).
+
+        Examples
+        --------
+        >>> r = paper_table1().ratio("fixed-interface")   # 6.260776584 / 6.257547462
+        >>> bool(np.isnan(r[0])), round(float(r[3]), 6)
+        (True, 1.000516)
+        """
         f0 = self.natural_freq["fem"]
         f = self.natural_freq[method]
         with np.errstate(divide="ignore", invalid="ignore"):
