@@ -38,13 +38,42 @@ class ReducedModel(StructuralModel):
 
 
 def resolve_retained(parts: PartsFE, keep, cutoff_hz) -> dict[str, int | tuple[str, float]]:
-    """Per-part retained-mode request, validated.
+    """Resolve and validate the per-part retained-mode request.
+
+    Parameters
+    ----------
+    parts : PartsFE
+        The vehicle's part models (part names, DoFs and file defaults).
+    keep : int, dict or None
+        Modes kept per part: one count for every part, ``{part: count}``
+        (parts not named keep their default), or None for the defaults: each
+        part's ``retained_modes`` from the vehicle file, else one third of
+        its DoFs.
+    cutoff_hz : float, dict or None
+        Instead of counts: keep every component mode up to this frequency
+        (Hz), one for every part or ``{part: f_hz}`` naming every part.
 
     Returns
     -------
     dict
         Part name -> mode count, or part name -> ``("cutoff", f_hz)`` when
         the modes are chosen by frequency.
+
+    Raises
+    ------
+    FlexlvError
+        If both ``keep`` and ``cutoff_hz`` are given, a part name is unknown,
+        a cut-off is not positive or is missing for a part, or a count is not
+        an integer in [1, the part's DoFs].
+
+    Examples
+    --------
+    >>> import flexlv
+    >>> parts = PartsFE(flexlv.paper_vehicle())
+    >>> resolve_retained(parts, None, None), resolve_retained(parts, {"core": 20}, None)
+    ({'booster1': 10, 'core': 56, 'booster3': 10}, {'booster1': 10, 'core': 20, 'booster3': 10})
+    >>> resolve_retained(parts, None, 50.0)["core"]
+    ('cutoff', 50.0)
     """
     v = parts.vehicle
     names = v.part_names
@@ -123,11 +152,41 @@ def _rigid_shapes(comp: BeamComponent) -> np.ndarray:
 
 
 def component_free_modes(comp: BeamComponent, request) -> ComponentModes:
-    """Free-free modes of a part: all of them (dense) or the lowest few (sparse).
+    """Compute the free-free modes of a part: all of them (dense) or the lowest few (sparse).
 
     The three rigid modes are returned as the exact axial, transverse and
     rotation shapes (the eigen-solver's rigid block is an arbitrary basis of
     the same null space).
+
+    Parameters
+    ----------
+    comp : BeamComponent
+        The part's FE model.
+    request : int or tuple
+        Modes to keep: a count, or ``("cutoff", f_hz)`` to keep every mode up
+        to ``f_hz`` (Hz; parts of at most ``DENSE_LIMIT`` DoFs only).
+
+    Returns
+    -------
+    ComponentModes
+        The kept modes (rigid first); for a dense part also every deleted
+        mode.
+
+    Raises
+    ------
+    FlexlvError
+        If a cut-off keeps no mode or is given for a large part, or the
+        eigen-solution fails its checks (:func:`~flexlv.eigen.verify_modes`).
+
+    Examples
+    --------
+    >>> import flexlv, numpy as np
+    >>> comp = PartsFE(flexlv.paper_vehicle()).components[0]       # booster 1: 48 DoFs
+    >>> m = component_free_modes(comp, 10)
+    >>> m.shapes.shape, m.n_rigid, m.deleted_lam.size
+    ((48, 10), 3, 38)
+    >>> bool(np.allclose(m.shapes.T @ (comp.M @ m.shapes), np.eye(10)))
+    True
     """
     n = comp.n_dofs
     if n <= DENSE_LIMIT:
@@ -150,7 +209,37 @@ def component_free_modes(comp: BeamComponent, request) -> ComponentModes:
 
 
 def retained_free_modes(comp: BeamComponent, request, method: str) -> ComponentModes:
-    """Free-free modes kept for a free-interface method: the part's 3 rigid modes must be among them."""
+    """Compute the free-free modes kept for a free-interface method; the part's 3 rigid modes must be among them.
+
+    Parameters
+    ----------
+    comp : BeamComponent
+        The part's FE model.
+    request : int or tuple
+        As :func:`component_free_modes`.
+    method : str
+        The method's name, for the error message.
+
+    Returns
+    -------
+    ComponentModes
+        As :func:`component_free_modes`.
+
+    Raises
+    ------
+    FlexlvError
+        If fewer than the 3 rigid modes are kept, or as
+        :func:`component_free_modes`.
+
+    Examples
+    --------
+    >>> import flexlv
+    >>> comp = PartsFE(flexlv.paper_vehicle()).components[0]
+    >>> retained_free_modes(comp, 2, "free-interface")
+    Traceback (most recent call last):
+    ...
+    flexlv.errors.FlexlvError: part 'booster1': keep at least its 3 rigid modes for the free-interface method (kept 2)
+    """
     modes = component_free_modes(comp, request)
     if modes.n_rigid < 3:
         raise FlexlvError(
@@ -167,9 +256,38 @@ def residual_flexibility(comp: BeamComponent, modes: ComponentModes, dof_idx: np
     route (large parts): the elastic flexibility by an inertia-relief static
     solve minus the retained elastic modes' part, never forming all modes.
 
+    Parameters
+    ----------
+    comp : BeamComponent
+        The part's FE model.
+    modes : ComponentModes
+        Its retained free-free modes (the 3 rigid ones included), from
+        :func:`component_free_modes`.
+    dof_idx : ndarray of int
+        Local indices of the DoFs loaded by unit forces (the interface DoFs).
+
     Returns
     -------
     ndarray, shape (n_dofs, len(dof_idx))
+        Displacement of every DoF per unit force at each of ``dof_idx``
+        (m/N), from the deleted modes only.
+
+    Raises
+    ------
+    FlexlvError
+        If the 3 rigid modes are not among the retained modes.
+
+    Examples
+    --------
+    >>> import flexlv, numpy as np
+    >>> parts = PartsFE(flexlv.paper_vehicle())
+    >>> comp, J = parts.components[0], parts.interface_dofs(0)
+    >>> m = component_free_modes(comp, 10)
+    >>> Psi = residual_flexibility(comp, m, J)
+    >>> x, _ = elastic_flexibility(comp, m, J)               # total = retained elastic + residual
+    >>> Phi_e = m.shapes[:, 3:]
+    >>> bool(np.allclose(x, Phi_e @ (Phi_e[J].T / m.lam[3:, None]) + Psi, rtol=0, atol=1e-9 * abs(Psi).max()))
+    True
     """
     name = comp.part.name
     if modes.n_rigid < 3:
@@ -199,11 +317,26 @@ def elastic_flexibility(comp: BeamComponent, modes: ComponentModes,
     small residual flexibility left after subtracting the retained modes is
     still above round-off.
 
+    Parameters
+    ----------
+    comp : BeamComponent
+        The part's FE model.
+    modes : ComponentModes
+        Its modes; only the first 3 columns (the rigid shapes) are used.
+    dof_idx : ndarray of int
+        Local indices of the DoFs loaded by unit forces.
+
     Returns
     -------
     x : ndarray, shape (n_dofs, len(dof_idx))
+        Elastic displacement per unit force (m/N), M-orthogonal to the rigid
+        modes.
     error : float
         Estimated max abs error of ``x[dof_idx]`` (m/N).
+
+    Examples
+    --------
+    See :func:`residual_flexibility`.
     """
     n = comp.n_dofs
     F = np.zeros((n, dof_idx.size))
@@ -223,18 +356,50 @@ def elastic_flexibility(comp: BeamComponent, modes: ComponentModes,
 
 
 def fixed_interface_modes(comp: BeamComponent, boundary: np.ndarray, request) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Craig-Bampton component modes: fixed-interface normal modes and constraint modes.
+    """Compute Craig-Bampton component modes: fixed-interface normal modes and constraint modes.
+
+    A part without interface DoFs gets its free-free modes
+    (:func:`retained_free_modes`) and no constraint modes.
+
+    Parameters
+    ----------
+    comp : BeamComponent
+        The part's FE model.
+    boundary : ndarray of int
+        Local indices of the interface DoFs, held fixed.
+    request : int or tuple
+        Fixed-interface modes to keep: a count, or ``("cutoff", f_hz)``
+        (Hz; parts of at most ``DENSE_LIMIT`` DoFs only).
 
     Returns
     -------
     internal : ndarray of int
         Local indices of the internal DoFs.
     lam : ndarray
-        omega^2 of the kept fixed-interface modes.
+        omega^2 ((rad/s)^2) of the kept fixed-interface modes, ascending.
     Phi : ndarray, shape (n_internal, n_kept)
         Fixed-interface normal modes (mass-normalised on M_ii).
     Psi : ndarray, shape (n_internal, n_boundary)
         Constraint modes ``-K_ii^-1 K_ib``.
+
+    Raises
+    ------
+    FlexlvError
+        If more modes are asked than internal DoFs, a cut-off keeps none or
+        is given for a large part, the fixed part still has a rigid mode or a
+        singular ``K_ii``, or the eigen-solution fails its checks.
+
+    Examples
+    --------
+    >>> import flexlv, numpy as np
+    >>> parts = PartsFE(flexlv.paper_vehicle())
+    >>> comp, J = parts.components[0], parts.interface_dofs(0)
+    >>> internal, lam, Phi, Psi = fixed_interface_modes(comp, J, 5)
+    >>> internal.size, Phi.shape, Psi.shape
+    (44, (44, 5), (44, 4))
+    >>> K = comp.K.toarray()                                 # K_ii Psi + K_ib = 0
+    >>> bool(np.allclose(K[np.ix_(internal, internal)] @ Psi, -K[np.ix_(internal, J)], atol=1e-12 * abs(K).max()))
+    True
     """
     n = comp.n_dofs
     if boundary.size == 0:

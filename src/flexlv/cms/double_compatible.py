@@ -107,7 +107,32 @@ def largest_admissible_retained(parts: PartsFE, only: str | None = None) -> dict
     Parts without joints have no limit (all their modes).  Dense parts only
     (at most ``DENSE_LIMIT`` DoFs: every mode is computed); for a large part
     the limit below a requested count comes with the refusal of
-    :func:`double_compatible`.  ``only``: compute for that part alone.
+    :func:`double_compatible`.
+
+    Parameters
+    ----------
+    parts : PartsFE
+        The vehicle's part models.
+    only : str, optional
+        Compute for this part alone (default: every part).
+
+    Returns
+    -------
+    dict
+        Part name -> largest admissible retained count (the part's DoFs for
+        a part without joints; 0 if none is admissible).
+
+    Raises
+    ------
+    FlexlvError
+        If a jointed part has more than ``DENSE_LIMIT`` DoFs.
+
+    Examples
+    --------
+    >>> import flexlv
+    >>> from flexlv.fem.assembly import PartsFE
+    >>> largest_admissible_retained(PartsFE(flexlv.paper_vehicle()), only="booster1")   # regression pin
+    {'booster1': 32}
     """
     out = {}
     for i, comp in enumerate(parts.components):

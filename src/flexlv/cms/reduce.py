@@ -70,7 +70,38 @@ def reduce(vehicle: Vehicle, method: str = "double-compatible",
 
 
 def build_model(vehicle: Vehicle, method: str, keep=None, cutoff_hz=None):
-    """The FE model (``method="fem"``) or a reduced model: one call for every model name."""
+    """Build the FE model (``method="fem"``) or a reduced model: one call for every model name.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle to model.
+    method : str
+        ``"fem"`` or a registered synthesis method
+        (:func:`~flexlv.cms.registry.model_names`).
+    keep : int or dict, optional
+        Retained modes, as in :func:`reduce` (not for ``"fem"``).
+    cutoff_hz : float or dict, optional
+        Retained-mode cut-off (Hz), as in :func:`reduce` (not for ``"fem"``).
+
+    Returns
+    -------
+    StructuralModel
+        The assembled FE model, or a :class:`ReducedModel`.
+
+    Raises
+    ------
+    FlexlvError
+        If the method is unknown, ``keep`` or ``cutoff_hz`` is given for
+        ``"fem"``, the vehicle is not a :class:`Vehicle`, the mesh is refused
+        by :func:`~flexlv.limits.check_mesh`, or as :func:`reduce`.
+
+    Examples
+    --------
+    >>> import flexlv
+    >>> build_model(flexlv.paper_vehicle(), "fem").n_dofs   # 264 part DoFs less 8 joined ones
+    256
+    """
     if method == "fem":
         if keep is not None or cutoff_hz is not None:
             raise FlexlvError("retained modes (keep / cutoff_hz) apply to the reduction methods, not to fem")
