@@ -82,6 +82,7 @@ def design_autopilot(plant: PitchPlant, crossover_rad_s: float = 1.0, damping: f
     Parameters
     ----------
     plant : PitchPlant
+        The pitch plant (its control effectiveness ``mu`` sets the gain).
     crossover_rad_s : float
         Rigid-body closed-loop natural frequency (rad/s).
     damping : float
@@ -89,6 +90,26 @@ def design_autopilot(plant: PitchPlant, crossover_rad_s: float = 1.0, damping: f
     filters : tuple of FilterSection, optional
         Default: :func:`default_bending_filter`.  ``()`` for none.
     actuator : Actuator, optional
+        Default :class:`Actuator` ``()``.
+
+    Returns
+    -------
+    Autopilot
+
+    Raises
+    ------
+    FlexlvError
+        If ``crossover_rad_s`` is not positive or the gimbal has no pitch
+        authority (``mu <= 0``).
+
+    Examples
+    --------
+    >>> import flexlv
+    >>> from flexlv.pitch_plant import pitch_plant
+    >>> p = pitch_plant(flexlv.reduce(flexlv.paper_vehicle(), "double-compatible"))
+    >>> ap = design_autopilot(p, crossover_rad_s=2.0, damping=0.5)
+    >>> ap.kp, ap.kd                                      # wc^2, 2 zeta wc
+    (4.0, 2.0)
     """
     if not np.isfinite(crossover_rad_s) or crossover_rad_s <= 0:
         raise FlexlvError(f"crossover frequency must be positive (rad/s), got {crossover_rad_s!r}")

@@ -58,6 +58,36 @@ def default_bending_filter(plant: PitchPlant, notch_depth_db: float = 30.0, lowp
     the first bending frequency) the first one.  Chosen, among the few
     variants tried, for the most robust margins over the robustness box
     (README: 21 of 27 cases meet every target, all 27 stable).
+
+    Parameters
+    ----------
+    plant : PitchPlant
+        The pitch plant; its first bending mode (``plant.modal.freq_rad[1]``,
+        rad/s) sets the notch frequency.
+    notch_depth_db : float
+        Attenuation of the notch at the first bending frequency (dB, > 0).
+    lowpass_hz : float, optional
+        Corner frequency of the low-pass (Hz); default 0.3 times the first
+        bending frequency.
+
+    Returns
+    -------
+    tuple of FilterSection
+        ``(notch, lowpass)``.
+
+    Raises
+    ------
+    FlexlvError
+        If a section is invalid (non-positive depth or frequency).
+
+    Examples
+    --------
+    >>> import flexlv
+    >>> from flexlv.pitch_plant import pitch_plant
+    >>> p = pitch_plant(flexlv.reduce(flexlv.paper_vehicle(), "double-compatible"))
+    >>> notch, lowpass = default_bending_filter(p)
+    >>> round(float(notch.freq_hz), 4), round(float(lowpass.freq_hz), 4)   # Table 1 mode 4: 6.2575 Hz
+    (6.2575, 1.8773)
     """
     f1 = plant.modal.freq_rad[1] / (2 * np.pi)
     lp = 0.3 * f1 if lowpass_hz is None else lowpass_hz

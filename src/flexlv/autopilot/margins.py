@@ -22,7 +22,35 @@ def _eval_tf(G: control.TransferFunction, omega: np.ndarray) -> np.ndarray:
 
 
 def margin_grid(plant: PitchPlant, fmax_hz: float = 200.0, n_base: int = 4000, n_mode: int = 161) -> np.ndarray:
-    """Frequencies (rad/s): log-spaced, plus a dense cluster (+-15 half-power bandwidths) at every mode."""
+    """Build the margin analysis grid: log-spaced, plus a dense cluster at every bending mode.
+
+    Parameters
+    ----------
+    plant : PitchPlant
+        The pitch plant; its bending modes (``plant.modal.freq_rad[1:]``,
+        rad/s, and damping coefficients, 1/s) place the clusters.
+    fmax_hz : float
+        Top of the log-spaced grid (Hz); modes above it get no cluster.
+    n_base : int
+        Points of the log-spaced grid from 1e-3 rad/s to ``fmax_hz``.
+    n_mode : int
+        Points of each mode's cluster, spanning +-15 half-power half-widths
+        (``c_i / 2``, at least 1e-6 omega_i) about the mode.
+
+    Returns
+    -------
+    ndarray
+        Sorted, unique, positive frequencies (rad/s).
+
+    Examples
+    --------
+    >>> import flexlv, numpy as np
+    >>> from flexlv.pitch_plant import pitch_plant
+    >>> p = pitch_plant(flexlv.reduce(flexlv.paper_vehicle(), "double-compatible"))
+    >>> w = margin_grid(p)
+    >>> float(w.min()), bool(np.all(np.diff(w) > 0))
+    (0.001, True)
+    """
     w = [np.logspace(-3, np.log10(2 * np.pi * fmax_hz), n_base)]
     for wi, ci in zip(plant.modal.freq_rad[1:], plant.modal.damp[1:]):
         if wi > 2 * np.pi * fmax_hz:
@@ -38,6 +66,36 @@ def loop_frequency_response(plant: PitchPlant, autopilot: Autopilot, omega: np.n
 
     ``L = g (Kp P_theta + Kd P_q) A F``: with this sign the loop is a standard
     negative-feedback loop (Nyquist about -1).
+
+    Parameters
+    ----------
+    plant : PitchPlant
+        The pitch plant (outputs ``theta_s``, ``q_s`` per rad of ``delta``).
+    autopilot : Autopilot
+        Gains, bending filter ``F`` and actuator ``A``.
+    omega : ndarray
+        Frequencies (rad/s).
+    rigid_only : bool
+        Keep only the rigid pitch mode of the plant (actuator, delay and
+        filter kept).
+
+    Returns
+    -------
+    ndarray of complex, shape (n_freq,)
+        The dimensionless loop transfer L(j omega).
+
+    Examples
+    --------
+    At low frequency the rigid loop is (Kp + Kd s) / s^2, about -Kp / omega^2:
+
+    >>> import flexlv, numpy as np
+    >>> from flexlv.pitch_plant import pitch_plant
+    >>> from flexlv.autopilot.design import design_autopilot
+    >>> p = pitch_plant(flexlv.reduce(flexlv.paper_vehicle(), "double-compatible"))
+    >>> ap = design_autopilot(p)                                    # Kp = 1 s^-2
+    >>> L = loop_frequency_response(p, ap, np.array([1e-3]), rigid_only=True)
+    >>> round(float(L.real[0] / (-ap.kp / 1e-3**2)), 6)
+    1.0
     """
     from ..modal_response import modal_frf
     mp = plant.modal
@@ -252,6 +310,34 @@ def nyquist_unstable_poles(plant: PitchPlant, autopilot: Autopilot, omega: np.nd
     the open loop has no other right-half-plane pole, so the closed loop has
     Z = -(winding of 1 + L)/360 unstable poles.  An independent check of the
     pole computation.
+
+    Parameters
+    ----------
+    plant : PitchPlant
+        The pitch plant.
+    autopilot : Autopilot
+        The attitude law closing the loop.
+    omega : ndarray, optional
+        Frequencies (rad/s) of the contour; default :func:`margin_grid`,
+        extended by 400 log-spaced points to 1000 times its top.
+
+    Returns
+    -------
+    int
+        Number of closed-loop poles in the right half-plane.
+
+    Examples
+    --------
+    Without its bending filter the loop of the paper vehicle is destabilised
+    by the first bending mode (as the closed-loop poles say too):
+
+    >>> import flexlv
+    >>> from flexlv.pitch_plant import pitch_plant
+    >>> from flexlv.autopilot.design import design_autopilot
+    >>> p = pitch_plant(flexlv.reduce(flexlv.paper_vehicle(), "double-compatible"))
+    >>> ap = design_autopilot(p)
+    >>> nyquist_unstable_poles(p, ap), nyquist_unstable_poles(p, ap.without_filter())
+    (0, 2)
     """
     omega = margin_grid(plant) if omega is None else omega
     omega = np.concatenate([omega, np.logspace(np.log10(omega.max()) + 0.01, np.log10(omega.max()) + 3, 400)])
