@@ -36,10 +36,31 @@ def modal_damping_coefficients(freq_rad: np.ndarray, n_rigid: int, damping) -> n
     freq_rad : ndarray
         Natural frequencies (rad/s), rigid modes first.
     n_rigid : int
+        Number of leading rigid modes (undamped unless Rayleigh's alpha > 0).
     damping : None, float, sequence of float, or Rayleigh
         None: undamped.  A float: the same modal damping ratio zeta for every
         elastic mode.  A sequence: one zeta per elastic mode.  A
         :class:`Rayleigh`: alpha M + beta K (rigid modes get alpha).
+
+    Returns
+    -------
+    ndarray, shape (n_modes,)
+        Modal damping coefficients ``c_i`` (1/s).
+
+    Raises
+    ------
+    FlexlvError
+        If a Rayleigh coefficient is negative or not finite, the number of
+        ratios is not the number of elastic modes, or a ratio is negative,
+        not finite or >= 1.
+
+    Examples
+    --------
+    >>> w = np.array([0.0, 10.0, 20.0])
+    >>> modal_damping_coefficients(w, 1, 0.02).tolist()            # 2 zeta omega
+    [0.0, 0.4, 0.8]
+    >>> modal_damping_coefficients(w, 1, Rayleigh(0.0, 1e-3)).tolist()   # beta omega^2
+    [0.0, 0.1, 0.4]
     """
     n = freq_rad.size
     if damping is None:

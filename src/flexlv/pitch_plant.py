@@ -76,6 +76,26 @@ def pitch_plant(model: StructuralModel, sensor_z: float = DEFAULT_SENSOR_Z, acce
         Scale of every bending frequency (robustness studies).
     n_modes : int, optional
         Structural modes used (default: all of a dense model).
+
+    Returns
+    -------
+    PitchPlant
+        Rigid pitch plus the bending modes that the gimbal excites and the
+        sensors see.
+
+    Raises
+    ------
+    FlexlvError
+        If ``effectiveness`` or ``freq_scale`` is not positive, a sensor
+        station is off the main part, or the model lacks the vehicle's three
+        rigid modes.
+
+    Examples
+    --------
+    >>> import flexlv
+    >>> p = pitch_plant(flexlv.reduce(flexlv.paper_vehicle(), "double-compatible"))
+    >>> p.modal.mode_labels[0], round(float(p.modal.freq_rad[1] / (2 * np.pi)), 4)   # Table 1 mode 4
+    ('rigid_pitch', 6.2575)
     """
     for name, v in (("effectiveness", effectiveness), ("freq_scale", freq_scale)):
         if not np.isfinite(v) or v <= 0:

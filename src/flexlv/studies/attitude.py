@@ -87,12 +87,16 @@ def robustness_sweep(model: StructuralModel, autopilot: Autopilot, sensor_z: flo
     Parameters
     ----------
     model : StructuralModel
+        FEM or reduced model of the vehicle.
     autopilot : Autopilot
+        The nominal design, held fixed over the box.
     sensor_z : float
         Sensor station (m).
     freq_scales, dampings, effectiveness : sequence of float
-        The axes of the box.
+        The axes of the box: bending-frequency scales, bending damping
+        ratios and control-effectiveness scales.
     targets : DesignTargets, optional
+        Default :class:`DesignTargets` ``()``.
 
     Returns
     -------
