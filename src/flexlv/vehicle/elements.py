@@ -74,7 +74,36 @@ class PitchProgram:
 
 
 def validate_pitch_program(times_s, theta_deg, source: str | None) -> None:
-    """Raise :class:`VehicleError` unless the breakpoints define a program."""
+    """Check that breakpoints define a piecewise-linear pitch program.
+
+    Parameters
+    ----------
+    times_s : sequence of float
+        Breakpoint times (s); at least two, finite and strictly increasing.
+    theta_deg : sequence of float
+        Pitch angle from the horizontal at each breakpoint (deg), finite,
+        as many as ``times_s``.
+    source : str or None
+        File the breakpoints came from, named in the error message.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    VehicleError
+        If either is not a list of numbers, the lengths differ or are below
+        two, a value is not a finite number, or the times do not increase.
+
+    Examples
+    --------
+    >>> validate_pitch_program([0.0, 10.0], [90.0, 80.0], None)
+    >>> validate_pitch_program([0.0, 0.0], [90.0, 80.0], "v.toml")
+    Traceback (most recent call last):
+    ...
+    flexlv.errors.VehicleError: pitch program times_s in v.toml must be strictly increasing: times_s[1] = 0.0 follows 0.0
+    """
     w = where(source)
     for name, v, unit in (("times_s", times_s, "times (s)"), ("theta_deg", theta_deg, "angles (deg)")):
         if isinstance(v, (str, bytes)) or not hasattr(v, "__len__"):
