@@ -43,7 +43,7 @@ class FrequencyComparison:
         Parameters
         ----------
         method : str
-            One of :attr:`methods` (another name raises ``KeyError``).
+            One of :attr:`methods` (another name raises ``FlexlvError`` naming the valid ones).
 
         Returns
         -------
@@ -57,6 +57,8 @@ class FrequencyComparison:
         >>> c.ratio("x").round(12).tolist()
         [nan, 1.1]
         """
+        if method not in self.natural_freq:
+            raise FlexlvError(f"no frequencies for method {method!r}; have: {', '.join(self.natural_freq)}")
         f0 = self.natural_freq["fem"]
         f = self.natural_freq[method]
         with np.errstate(divide="ignore", invalid="ignore"):

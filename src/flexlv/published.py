@@ -62,7 +62,7 @@ class PublishedTable1:
         ----------
         method : str
             ``"fem"``, ``"free-interface"``, ``"fixed-interface"`` or
-            ``"double-compatible"`` (another name raises ``KeyError``).
+            ``"double-compatible"`` (another name raises ``FlexlvError`` naming the valid ones).
 
         Returns
         -------
@@ -75,6 +75,8 @@ class PublishedTable1:
         >>> bool(np.isnan(r[0])), round(float(r[3]), 6)
         (True, 1.000516)
         """
+        if method not in self.natural_freq:
+            raise FlexlvError(f"no frequencies for method {method!r}; have: {', '.join(self.natural_freq)}")
         f0 = self.natural_freq["fem"]
         f = self.natural_freq[method]
         with np.errstate(divide="ignore", invalid="ignore"):
