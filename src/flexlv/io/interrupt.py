@@ -47,12 +47,27 @@ def deferred_signals():
     """Hold SIGINT/SIGTERM until the block ends (renames and cleanup must not be cut in half).
 
     Yields a function ``pending()`` that says whether a held signal is waiting.
+
+    The signals are held by a recording handler, not by ``pthread_sigmask``: a
+    signal sent to the process may be delivered to any thread that does not
+    block it (BLAS worker threads among them), while Python always runs its
+    handlers in the main thread, so only a handler swap holds them for sure.
+    A held signal is handed to the handler that was in place, once the block ends.
     """
     if not _main_thread():
         yield lambda: False
         return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)
+    held: list[int] = []
+    old = {s: signal.signal(s, lambda signum, frame: held.append(signum)) for s in SIGNALS}
     try:
-        yield lambda: bool(signal.sigpending() & set(SIGNALS))
+        yield lambda: bool(held)
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)  # a held signal is delivered here
+        for s, h in old.items():
+            signal.signal(s, h)
+        if held:
+            first = held[0]
+            handler = old[first]
+            if callable(handler):
+                handler(first, None)
+            elif handler == signal.SIG_DFL:
+                signal.raise_signal(first)
