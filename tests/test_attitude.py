@@ -214,3 +214,9 @@ def test_filter_above_nyquist_or_grid_is_refused(dc):
     ap = design_autopilot(p, filters=(FilterSection("lowpass", 500.0),))
     with pytest.raises(FlexlvError, match="above the analysis grid"):
         margins(p, ap)
+
+
+def test_undamped_bending_modes_have_no_margin(dc):
+    p = pitch_plant(dc, bending_damping=0.0)
+    with pytest.raises(FlexlvError, match="undamped .* no margin exists; give a bending damping ratio > 0"):
+        margins(p, design_autopilot(p))

@@ -261,6 +261,10 @@ def margins(plant: PitchPlant, autopilot: Autopilot, targets: DesignTargets | No
     MarginReport
     """
     targets = targets or DesignTargets()
+    if plant.n_bending and np.any(plant.modal.damp[1:] <= 0):
+        # an undamped mode has an infinite loop gain at its frequency: no margin can be read there
+        raise FlexlvError("the bending modes are undamped (damping ratio 0): the loop gain is infinite at each "
+                          "mode and no margin exists; give a bending damping ratio > 0 (e.g. 0.005)")
     omega = margin_grid(plant, fmax_hz=max(200.0, 1.5 * targets.bending_max_hz)) if omega is None else omega
     for f in autopilot.filters:
         if 2 * np.pi * f.freq_hz >= omega.max():
