@@ -219,17 +219,21 @@ def test_deflection_and_station_lines_are_the_outputs(inputs):
     for m, r in flights.items():
         w = np.asarray(r.outputs[list(r.output_labels).index("w_cg")]) * 1e3
         full, zoom = h.lines[m]
-        np.testing.assert_array_equal(full.get_ydata(), w)
+        # long histories are drawn by their envelope: samples of the data, with every extreme kept
+        np.testing.assert_array_equal(full.get_ydata(), plots.envelope(r.time, w)[1])
+        assert full.get_ydata().max() == w.max() and full.get_ydata().min() == w.min()
+        assert np.all(np.isin(full.get_xdata(), r.time)) and np.all(np.diff(full.get_xdata()) > 0)
         sel = (r.time >= 5.0) & (r.time <= 10.0)
-        np.testing.assert_array_equal(zoom.get_xdata(), r.time[sel])
-        np.testing.assert_array_equal(zoom.get_ydata(), w[sel])
+        np.testing.assert_array_equal(zoom.get_xdata(), plots.envelope(r.time[sel], w[sel])[0])
+        np.testing.assert_array_equal(zoom.get_ydata(), plots.envelope(r.time[sel], w[sel])[1])
     r = flights["fem"]
     labels = list(r.output_labels)
     hs = plots.stations_figure(r)
     for o in ("w_gimbal", "w_joint_lower", "w_joint_upper", "w_cg", "w_nose"):
-        np.testing.assert_array_equal(hs.lines[o][0].get_ydata(), r.outputs[labels.index(o)] * 1e3)
-    np.testing.assert_allclose(hs.lines["shortening"][0].get_ydata(),
-                               (r.outputs[labels.index("u_gimbal")] - r.outputs[labels.index("u_nose")]) * 1e3)
+        np.testing.assert_array_equal(hs.lines[o][0].get_ydata(),
+                                      plots.envelope(r.time, r.outputs[labels.index(o)] * 1e3)[1])
+    np.testing.assert_allclose(hs.lines["shortening"][0].get_ydata(), plots.envelope(
+        r.time, (r.outputs[labels.index("u_gimbal")] - r.outputs[labels.index("u_nose")]) * 1e3)[1])
     with pytest.raises(FlexlvError, match="no output 'w_tail'"):
         plots.deflection_figure(flights, output="w_tail")
 
@@ -269,15 +273,17 @@ def test_pole_map_marks_the_unstable_poles(inputs):
 def test_closed_loop_flight_lines_are_the_flight(inputs):
     fl, traj, ol = inputs["flight"], inputs["traj"], inputs["open_loop"]
     h = plots.closed_loop_flight_figure(fl, traj.t, traj.delta, ol)
-    np.testing.assert_array_equal(h.lines["theta_cmd"][0].get_ydata(), np.degrees(fl.theta_cmd))
-    np.testing.assert_array_equal(h.lines["theta"][0].get_ydata(), np.degrees(fl.theta))
-    np.testing.assert_array_equal(h.lines["tracking_error"][0].get_ydata(), np.degrees(fl.theta_cmd - fl.theta))
-    np.testing.assert_array_equal(h.lines["delta"][0].get_ydata(), np.degrees(fl.delta))
+    np.testing.assert_array_equal(h.lines["theta_cmd"][0].get_ydata(), plots.envelope(fl.time, np.degrees(fl.theta_cmd))[1])
+    np.testing.assert_array_equal(h.lines["theta"][0].get_ydata(), plots.envelope(fl.time, np.degrees(fl.theta))[1])
+    np.testing.assert_array_equal(h.lines["tracking_error"][0].get_ydata(),
+                                  plots.envelope(fl.time, np.degrees(fl.theta_cmd - fl.theta))[1])
+    np.testing.assert_array_equal(h.lines["delta"][0].get_ydata(), plots.envelope(fl.time, np.degrees(fl.delta))[1])
     np.testing.assert_array_equal(h.lines["paper_delta"][0].get_ydata(), np.degrees(traj.delta))
     d = fl.deflections
     shown = [o for o in d.output_labels if o.startswith("w_")][:2]
     for o in shown:
-        np.testing.assert_array_equal(h.lines[o][0].get_ydata(), d.outputs[list(d.output_labels).index(o)] * 1e3)
+        np.testing.assert_array_equal(h.lines[o][0].get_ydata(),
+                                      plots.envelope(d.time, d.outputs[list(d.output_labels).index(o)] * 1e3)[1])
     assert h.lines[f"paper_{shown[0]}"][0].axes is h.axes[3]
     assert [h.lines[k][0].axes for k in ("theta", "tracking_error", "delta")] == list(h.axes[:3])
 
@@ -334,3 +340,18 @@ def test_wrong_axes_name_the_parameter_and_the_count(inputs):
     with pytest.raises(FlexlvError, match="pitch_figure: ax must be one matplotlib Axes"):
         plots.pitch_figure(inputs["traj"], ax=[a, b])
     assert not any(x.lines for x in (a, b, c))
+
+
+def test_envelope_keeps_every_spike_and_is_a_subsequence():
+    t = np.linspace(0.0, 160.0, 160001)
+    y = 1e-3 * np.sin(2 * np.pi * 6.26 * t)
+    y[123457] = 0.5  # a one-sample spike must not vanish from the figure
+    y[98765] = -0.4
+    td, yd = plots.envelope(t, y)
+    assert td.size <= plots.MAX_LINE_POINTS
+    assert 0.5 in yd and -0.4 in yd
+    idx = np.searchsorted(t, td)
+    np.testing.assert_array_equal(t[idx], td)
+    np.testing.assert_array_equal(y[idx], yd)
+    short = np.arange(10.0)
+    assert plots.envelope(short, short)[0] is not None and plots.envelope(short, short)[0].size == 10

@@ -33,7 +33,7 @@ from .errors import FlexlvError
 
 __all__ = ["frequency_ratio_figure", "convergence_figure", "bode_figure", "pitch_figure", "flight_angles_figure",
            "distances_figure", "deflection_figure", "stations_figure", "loop_figure", "pole_map_figure",
-           "closed_loop_flight_figure", "robustness_figure", "FEM_STYLE", "method_style", "save", "FigureHandles"]
+           "closed_loop_flight_figure", "robustness_figure", "envelope", "MAX_LINE_POINTS", "FEM_STYLE", "method_style", "save", "FigureHandles"]
 
 #: Style of the FE model's curves; a synthesis method's style and label come from the registry
 #: (:attr:`flexlv.cms.base.SynthesisMethod.style`).
@@ -158,6 +158,52 @@ def _output(resp, name: str) -> np.ndarray:
     return np.atleast_2d(resp.outputs)[labels.index(name)]
 
 
+#: Most points a time-history line is drawn with: longer histories are drawn by their envelope
+#: (:func:`envelope`), which keeps every local extremum a reader could see at figure resolution.
+MAX_LINE_POINTS = 4000
+
+
+def envelope(t, y, max_points: int = MAX_LINE_POINTS):
+    """A long time history reduced for drawing: the minimum and maximum of each of ``max_points / 2`` buckets.
+
+    The peaks, the troughs and the envelope of a vibration survive exactly (every kept point is a sample of
+    the data, in time order); only what a 1000-pixel-wide figure could not show is dropped.  The data
+    written to CSV files are never reduced.
+
+    Parameters
+    ----------
+    t, y : ndarray
+        Times (s) and values, same length.
+    max_points : int
+        Largest number of points returned.
+
+    Returns
+    -------
+    t_drawn, y_drawn : ndarray
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 1.0, 100001)
+    >>> y = np.sin(2 * np.pi * 7 * t)
+    >>> td, yd = envelope(t, y, 400)
+    >>> td.size <= 400, float(yd.max()) == float(y.max()), float(yd.min()) == float(y.min())
+    (True, True, True)
+    """
+    t, y = np.asarray(t), np.asarray(y)
+    n = y.size
+    if n <= max_points:
+        return t, y
+    n_buckets = max(1, max_points // 2)
+    edges = np.linspace(0, n, n_buckets + 1).astype(int)
+    keep = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        if b > a:
+            seg = y[a:b]
+            keep += [a + int(np.argmin(seg)), a + int(np.argmax(seg))]
+    idx = np.unique(np.asarray(keep + [0, n - 1]))
+    return t[idx], y[idx]
+
+
 def save(fig, path) -> None:
     """Write a figure as PNG (120 dpi) and close it.
 
@@ -169,7 +215,7 @@ def save(fig, path) -> None:
         Output file.
     """
     figure = fig.figure if isinstance(fig, FigureHandles) else fig
-    figure.savefig(path, dpi=120, bbox_inches="tight")
+    figure.savefig(path, dpi=120)  # laid out by tight_layout already: a second, "tight" layout pass costs a draw
     plt.close(figure)
 
 
@@ -477,7 +523,7 @@ def deflection_figure(responses: dict, output: str = "w_cg", zoom=(120.0, 130.0)
         lines[m] = []
         for a in axs:
             sel = slice(None) if a is axs[0] else (r.time >= zoom[0]) & (r.time <= zoom[1])
-            lines[m] += a.plot(r.time[sel], y[sel], color=st.get("color"),
+            lines[m] += a.plot(*envelope(r.time[sel], y[sel]), color=st.get("color"),
                                linestyle=st.get("linestyle", "-") if m != "fem" else "-",
                                linewidth=1.8 if m == "fem" else 1.0, label=st["label"])
     axs[0].set_title("(a) powered flight")
@@ -487,8 +533,9 @@ def deflection_figure(responses: dict, output: str = "w_cg", zoom=(120.0, 130.0)
         a.set_ylabel(f"{output} elastic deflection (mm)")
         a.grid(True, alpha=0.3)
     axs[0].legend(fontsize=8)
-    _finish(fig, owned, title or f"Transverse elastic deflection {output} at the mass-centre station "
-                                 f"(paper Fig. 10; rigid-body motion removed)", fontsize=10)
+    where = " at the mass-centre station (paper Fig. 10)" if output == "w_cg" else ""
+    _finish(fig, owned, title or f"Transverse elastic deflection {output}{where}, rigid-body motion removed",
+            fontsize=10)
     return _handles(fig, axs, lines)
 
 
@@ -520,13 +567,19 @@ def stations_figure(response, outputs=("w_gimbal", "w_joint_lower", "w_joint_upp
     lines = {}
     for o in outputs:
         if o in labels:
-            lines[o] = axs[0].plot(response.time, _output(response, o) * 1e3, label=o, linewidth=0.9)
+            lines[o] = axs[0].plot(*envelope(response.time, _output(response, o) * 1e3), label=o, linewidth=0.9)
     axs[0].set_ylabel("transverse elastic deflection (mm)")
     axs[0].set_title("(a) transverse deflection by station")
-    if "u_nose" in labels and "u_gimbal" in labels:
-        shortening = (_output(response, "u_gimbal") - _output(response, "u_nose")) * 1e3
-        lines["shortening"] = axs[1].plot(response.time, shortening, color="tab:purple", label="shortening")
-    axs[1].set_ylabel("axial shortening u_gimbal - u_nose (mm)")
+    axial = [o for o in labels if o.startswith("u_") and o != "ubar_vehicle"]
+    low = high = None
+    if len(axial) >= 2:
+        # the lowest station first (derived flight outputs list u_<lowest>, u_<highest>; the paper's file
+        # lists u_nose, u_gimbal)
+        low, high = ("u_gimbal", "u_nose") if {"u_gimbal", "u_nose"} <= set(axial) else (axial[0], axial[-1])
+        shortening = (_output(response, low) - _output(response, high)) * 1e3
+        lines["shortening"] = axs[1].plot(*envelope(response.time, shortening), color="tab:purple",
+                                          label="shortening")
+    axs[1].set_ylabel(f"axial shortening {low} - {high} (mm)" if low else "axial shortening (mm)")
     axs[1].set_title("(b) axial compression of the core under thrust")
     for a in axs:
         a.set_xlabel("time t (s)")
@@ -691,15 +744,15 @@ def closed_loop_flight_figure(result, open_loop_t, open_loop_delta, open_loop_re
     """
     fig, axs, owned = _panel_axes(ax, axes, 4, "closed_loop_flight_figure", (12, 7.5), shape=(2, 2))
     t = result.time
-    lines = {"theta_cmd": axs[0].plot(t, np.degrees(result.theta_cmd), label="command (pitch program)"),
-             "theta": axs[0].plot(t, np.degrees(result.theta), "--", label="sensed attitude")}
+    lines = {"theta_cmd": axs[0].plot(*envelope(t, np.degrees(result.theta_cmd)), label="command (pitch program)"),
+             "theta": axs[0].plot(*envelope(t, np.degrees(result.theta)), "--", label="sensed attitude")}
     axs[0].set_ylabel("attitude change from lift-off (deg)")
     axs[0].set_title("(a) attitude tracking")
-    lines["tracking_error"] = axs[1].plot(t, np.degrees(result.tracking_error), color="tab:red",
+    lines["tracking_error"] = axs[1].plot(*envelope(t, np.degrees(result.tracking_error)), color="tab:red",
                                           label="_tracking error")
     axs[1].set_ylabel("tracking error (deg)")
     axs[1].set_title("(b) attitude-tracking error")
-    lines["delta"] = axs[2].plot(t, np.degrees(result.delta), label="closed loop: gimbal angle")
+    lines["delta"] = axs[2].plot(*envelope(t, np.degrees(result.delta)), label="closed loop: gimbal angle")
     lines["paper_delta"] = axs[2].plot(open_loop_t, np.degrees(open_loop_delta), "--",
                                        label=r"paper: $\delta=\theta-\gamma$")
     axs[2].set_ylabel(r"$\delta$ (deg)")
@@ -707,10 +760,10 @@ def closed_loop_flight_figure(result, open_loop_t, open_loop_delta, open_loop_re
     d = result.deflections
     shown = [o for o in d.output_labels if o.startswith("w_")][:2]
     for o in shown:
-        lines[o] = axs[3].plot(d.time, _output(d, o) * 1e3, label=f"closed loop, {o}")
+        lines[o] = axs[3].plot(*envelope(d.time, _output(d, o) * 1e3), label=f"closed loop, {o}")
     if shown and shown[0] in open_loop_response.output_labels:
-        lines[f"paper_{shown[0]}"] = axs[3].plot(open_loop_response.time,
-                                                 _output(open_loop_response, shown[0]) * 1e3, "--",
+        lines[f"paper_{shown[0]}"] = axs[3].plot(*envelope(open_loop_response.time,
+                                                          _output(open_loop_response, shown[0]) * 1e3), "--",
                                                  label=f"paper program, {shown[0]}")
     axs[3].set_ylabel("elastic deflection (mm)")
     axs[3].set_title("(d) elastic deflections")
