@@ -1,5 +1,18 @@
-"""Repository-wide pytest set-up: figures are drawn off-screen in every test, doctest and notebook run."""
+"""Repository-wide pytest set-up.
 
-import matplotlib
+* Figures are drawn off-screen in every test, doctest and notebook run.
+* The suite runs one worker process per core (pytest-xdist, ``-n auto`` in pyproject.toml), each with one
+  BLAS thread: process parallelism over independent tests instead of BLAS threads oversubscribing the
+  cores.  numpy and scipy ship separate OpenBLAS copies, so both are loaded before the limit is set.
+"""
+
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # for the BLAS copies loaded from here on
+import matplotlib  # noqa: E402
+import scipy.linalg  # noqa: E402,F401  (loads scipy's own OpenBLAS, so that the limit below reaches it)
+from threadpoolctl import threadpool_info, threadpool_limits  # noqa: E402
 
 matplotlib.use("Agg")
+_ONE_BLAS_THREAD = threadpool_limits(limits=1)
+assert all(lib["num_threads"] == 1 for lib in threadpool_info() if lib["user_api"] == "blas"), threadpool_info()
