@@ -2,7 +2,7 @@
 
 Run from the repository root::
 
-    python benchmarks/threads.py                 # reproduce (with H-infinity) and tests + notebooks
+    python benchmarks/threads.py                 # reproduce (with H-infinity) and the README's test command
     python benchmarks/threads.py --quick         # reproduce --no-hinf and tests/ only
     python benchmarks/threads.py --format json
 
@@ -71,10 +71,13 @@ def main(argv=None) -> int:
             rep.append("--no-hinf")
         cases.append(("flexlv reproduce" + (" --no-hinf" if args.quick else ""), rep, tmp))
         if not args.skip_tests:
-            tests = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-x", "tests"]
-            if not args.quick:
-                tests.append("notebooks")
-            cases.append(("pytest " + " ".join(tests[6:]), tests, str(ROOT)))
+            # the README's test command: tests, notebooks and doctests on every core (pytest-xdist), one BLAS
+            # thread per worker by the repository's conftest.py -- so the environments below differ only in
+            # what runs outside the workers (notebook kernels, CLI subprocesses)
+            tests = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider"]
+            if args.quick:
+                tests.append("tests")
+            cases.append(("python -m pytest" + (" tests" if args.quick else " (README)"), tests, str(ROOT)))
         rows = []
         for name, cmd, cwd in cases:
             times = {}

@@ -900,7 +900,7 @@ def main(argv: list[str] | None = None) -> int:
     int
         The exit status.
     """
-    from .io.interrupt import Interrupted, handle_signals
+    from .io.interrupt import Interrupted, handle_signals, raise_if_interrupted
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -914,7 +914,9 @@ def main(argv: list[str] | None = None) -> int:
         try:
             import matplotlib
             matplotlib.use("Agg")  # the command line only writes files
-            return int(args.func(args) or 0)
+            status = int(args.func(args) or 0)
+            raise_if_interrupted()
+            return status
         except KeyboardInterrupt as exc:
             if debug:
                 import traceback

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import contextlib
 import signal
+import sys
 import threading
 
-__all__ = ["Interrupted", "handle_signals", "deferred_signals", "SIGNALS"]
+__all__ = ["Interrupted", "handle_signals", "deferred_signals", "SIGNALS", "raise_if_interrupted"]
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
@@ -20,8 +21,32 @@ class Interrupted(KeyboardInterrupt):
         self.exit_status = 128 + signum
 
 
+#: A signal whose Interrupted was raised where Python swallows exceptions (a weakref callback or __del__
+#: during garbage collection): remembered here, raised again at the next checkpoint.
+_swallowed: list[int] = []
+
+
 def _raise(signum, frame):
     raise Interrupted(signum)
+
+
+def _unraisable(hook):
+    def swallow(info):
+        if isinstance(info.exc_value, Interrupted):
+            _swallowed.append(info.exc_value.signum)  # no traceback: the checkpoint raises it again
+        else:
+            hook(info)
+    return swallow
+
+
+def raise_if_interrupted() -> None:
+    """Raise the Interrupted that a signal handler could not deliver (it fell into a swallowed context).
+
+    Called at the checkpoints that must not be passed after an interrupt (before a folder swap, at the
+    end of a command).
+    """
+    if _swallowed:
+        raise Interrupted(_swallowed.pop(0))
 
 
 def _main_thread() -> bool:
@@ -35,9 +60,14 @@ def handle_signals():
         yield
         return
     old = {s: signal.signal(s, _raise) for s in SIGNALS}
+    old_hook = sys.unraisablehook
+    sys.unraisablehook = _unraisable(old_hook)
+    _swallowed.clear()
     try:
         yield
+        raise_if_interrupted()
     finally:
+        sys.unraisablehook = old_hook
         for s, h in old.items():
             signal.signal(s, h)
 
@@ -60,7 +90,7 @@ def deferred_signals():
     held: list[int] = []
     old = {s: signal.signal(s, lambda signum, frame: held.append(signum)) for s in SIGNALS}
     try:
-        yield lambda: bool(held)
+        yield lambda: bool(held or _swallowed)
     finally:
         for s, h in old.items():
             signal.signal(s, h)

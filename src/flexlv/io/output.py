@@ -43,7 +43,7 @@ import tempfile
 from pathlib import Path
 
 from ..errors import FlexlvError
-from .interrupt import deferred_signals
+from .interrupt import deferred_signals, raise_if_interrupted
 
 __all__ = ["MANIFEST", "check_out_dir", "check_out_file", "output_folder", "write_figure", "write_text_file",
            "folder_is_own"]
@@ -304,6 +304,7 @@ def output_folder(path, option: str = "--out", force: bool = False, command: str
                 (_move_in if in_place else _swap)(staging, target, option, command)
                 committed = True
         # a signal held above is raised here, with the target untouched or fully swapped
+        raise_if_interrupted()
     finally:
         if not committed:
             with deferred_signals():
