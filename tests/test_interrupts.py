@@ -98,3 +98,22 @@ def test_interrupt_inside_a_command_and_in_a_folder_command(earlier, tmp_path, c
     code = main(["trajectory", "--vehicle", str(earlier / "tiny.toml"), "--out", str(tmp_path / "t")])
     assert code == 130 and capsys.readouterr().err == "flexlv: interrupted\n"
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_interrupt_swallowed_in_a_destructor_is_raised_at_the_checkpoint(capsys):
+    """A signal can land while Python runs a __del__ or weakref callback, where exceptions are swallowed:
+    the interrupt must still end the command (at its next checkpoint), with no traceback printed."""
+    from flexlv.io.interrupt import Interrupted, handle_signals
+
+    class Bomb:
+        def __del__(self):
+            raise Interrupted(signal.SIGTERM)
+
+    reached = []
+    with pytest.raises(Interrupted) as info:
+        with handle_signals():
+            b = Bomb()
+            del b  # the Interrupted is swallowed here...
+            reached.append("after")  # ...so the block goes on, and the checkpoint at its end raises it
+    assert reached == ["after"] and info.value.exit_status == 143
+    assert "Traceback" not in capsys.readouterr().err
