@@ -103,7 +103,7 @@ def test_without_ax_a_figure_function_makes_one_figure_of_its_panels(name, input
     for artists in h.lines.values():  # every returned artist sits on one of the returned axes
         for a in artists:
             assert getattr(a, "axes", None) in h.axes or all(p.axes in h.axes for p in a.patches)
-    plt.close(h)  # the handles close like the Figure they replace
+    plt.close(h.figure)
     assert set(plt.get_fignums()) == before
 
 
@@ -317,15 +317,6 @@ def test_save_and_write_figure_take_the_handles(inputs, tmp_path):
     assert (tmp_path / "c.png").exists() and set(plt.get_fignums()) == before
     h.savefig(tmp_path / "d.png")  # savefig delegates (the figure is closed but still drawable)
     assert (tmp_path / "d.png").exists()
-
-
-def test_closing_stale_handles_leaves_a_new_figure_with_the_same_number(inputs):
-    h = plots.pitch_figure(inputs["traj"])
-    num = h.figure.number
-    plt.close(h)
-    other = plt.figure(num)  # pyplot reuses the number
-    plt.close(h)
-    assert plt.fignum_exists(num) and plt.figure(num) is other
 
 
 def test_wrong_axes_name_the_parameter_and_the_count(inputs):

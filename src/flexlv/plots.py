@@ -79,8 +79,8 @@ class FigureHandles:
     Notes
     -----
     It stands in for the Figure the functions used to return: ``savefig``
-    and every other attribute not defined here are the figure's, and
-    ``plt.close(handles)`` closes the figure.
+    and every other attribute not defined here are the figure's; close it
+    with ``plt.close(handles.figure)``.
     """
 
     figure: Figure
@@ -90,13 +90,6 @@ class FigureHandles:
     def savefig(self, *args, **kwargs):
         """``self.figure.savefig(*args, **kwargs)``."""
         return self.figure.savefig(*args, **kwargs)
-
-    @property
-    def int(self):
-        # pyplot.close(x) destroys the manager ``x.int`` (its hook for UUIDs); giving it this figure's
-        # manager (or nothing registered, once closed) closes exactly this figure and never another.
-        manager = self.figure.canvas.manager
-        return manager if manager is not None else object()
 
     def __getattr__(self, name):
         if name.startswith("__") or name == "figure":  # no recursion while unpickling or copying
