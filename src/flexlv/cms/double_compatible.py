@@ -181,7 +181,69 @@ class DoubleCompatible(SynthesisMethod):
         -------
         Recovery
         """
-        return _recovery(parts, retained)
+        comps = parts.components
+        C = parts.constraint_matrix().toarray()
+        blocks, labels, kept = [], [], {}
+        GCt = np.zeros((parts.n_dofs, C.shape[0]))
+        for i, comp in enumerate(comps):
+            name = comp.part.name
+            modes = retained_free_modes(comp, retained[name], "double-compatible")
+            J = parts.interface_dofs(i)
+            n_kept = modes.lam.size
+            if J.size:
+                n_deleted = comp.n_dofs - n_kept
+                if n_deleted < J.size:
+                    if comp.n_dofs <= DENSE_LIMIT:
+                        limit = f"keep at most {largest_admissible_retained(parts, name)[name]} modes of this part"
+                    else:
+                        limit = (f"keep fewer than {comp.n_dofs - J.size + 1} modes of this part (an upper bound: "
+                                 f"the residual flexibility check sets the exact limit)")
+                    raise FlexlvError(
+                        f"part {name!r}: keeping {n_kept} of {comp.n_dofs} modes leaves {n_deleted} deleted modes "
+                        f"for {J.size} interface DoFs, so the residual flexibility B Psi_d is singular; {limit}"
+                    )
+                G = residual_flexibility(comp, modes, J)
+                error = noise = 0.0
+                if modes.deleted_lam is None:  # static route: G is a difference, mind its round-off
+                    x, error = elastic_flexibility(comp, modes, J)
+                    noise = _static_noise(x[J, :])
+                if not _admissible(G[J, :], noise):
+                    lo, hi = _spectrum(G[J, :])
+                    if modes.deleted_lam is not None:
+                        max_keep = largest_admissible_retained(parts, name)[name]
+                    else:
+                        max_keep = _largest_admissible_static(modes.lam, modes.shapes[J, :], x[J, :], modes.n_rigid)
+                    if error > 0 and hi <= ROUNDOFF_MARGIN * error:
+                        why = (f"is lost in round-off (eigenvalues {lo:.2e} to {hi:.2e} m/N against an estimated "
+                               f"error {error:.1e} m/N of the static solve on this mesh)")
+                    else:
+                        why = (f"is singular (reciprocal condition {max(lo, 0.0) / hi if hi > 0 else 0.0:.1e}, "
+                               f"eigenvalues {lo:.2e} to {hi:.2e} m/N): the deleted modes must move every interface DoF")
+                    if max_keep >= 3:
+                        fix = f"keep at most {max_keep} modes of this part"
+                    else:
+                        fix = ("no retained count works for this part on this mesh; use a coarser mesh "
+                               "(smaller --refine or n_elements) or another method")
+                    raise FlexlvError(
+                        f"part {name!r}: keeping {n_kept} modes makes the residual flexibility B Psi_d at its "
+                        f"{J.size} interface DoFs inadmissible: it {why}; {fix}"
+                    )
+                sl = parts.part_slice(i)
+                cols = sl.start + J
+                GCt[sl, :] = G @ C[:, cols].T
+            blocks.append(modes.shapes)
+            kept[name] = n_kept
+            labels += [f"{name}:{'rigid' if k < modes.n_rigid else 'mode'}{k + 1}" for k in range(n_kept)]
+        Phi_k = block_modes(parts, blocks)
+        if C.shape[0]:
+            A = C @ GCt
+            R = Phi_k - GCt @ sla.solve(A, C @ Phi_k, assume_a="sym")
+        else:
+            R = Phi_k
+        return Recovery(R, tuple(labels), {
+            "retained_modes": kept,
+            "size_rule": "sum of the retained free-free modes (interface forces eliminated)",
+        })
 
     def max_retained(self, parts: PartsFE) -> dict[str, int]:
         """The largest admissible retained set (B Psi_d non-singular), see :func:`largest_admissible_retained`.
@@ -195,69 +257,3 @@ class DoubleCompatible(SynthesisMethod):
         dict
         """
         return largest_admissible_retained(parts)
-
-
-def _recovery(parts: PartsFE, retained: dict) -> Recovery:
-    comps = parts.components
-    C = parts.constraint_matrix().toarray()
-    blocks, labels, kept = [], [], {}
-    GCt = np.zeros((parts.n_dofs, C.shape[0]))
-    for i, comp in enumerate(comps):
-        name = comp.part.name
-        modes = retained_free_modes(comp, retained[name], "double-compatible")
-        J = parts.interface_dofs(i)
-        n_kept = modes.lam.size
-        if J.size:
-            n_deleted = comp.n_dofs - n_kept
-            if n_deleted < J.size:
-                if comp.n_dofs <= DENSE_LIMIT:
-                    limit = f"keep at most {largest_admissible_retained(parts, name)[name]} modes of this part"
-                else:
-                    limit = (f"keep fewer than {comp.n_dofs - J.size + 1} modes of this part (an upper bound: "
-                             f"the residual flexibility check sets the exact limit)")
-                raise FlexlvError(
-                    f"part {name!r}: keeping {n_kept} of {comp.n_dofs} modes leaves {n_deleted} deleted modes "
-                    f"for {J.size} interface DoFs, so the residual flexibility B Psi_d is singular; {limit}"
-                )
-            G = residual_flexibility(comp, modes, J)
-            error = noise = 0.0
-            if modes.deleted_lam is None:  # static route: G is a difference, mind its round-off
-                x, error = elastic_flexibility(comp, modes, J)
-                noise = _static_noise(x[J, :])
-            if not _admissible(G[J, :], noise):
-                lo, hi = _spectrum(G[J, :])
-                if modes.deleted_lam is not None:
-                    max_keep = largest_admissible_retained(parts, name)[name]
-                else:
-                    max_keep = _largest_admissible_static(modes.lam, modes.shapes[J, :], x[J, :], modes.n_rigid)
-                if error > 0 and hi <= ROUNDOFF_MARGIN * error:
-                    why = (f"is lost in round-off (eigenvalues {lo:.2e} to {hi:.2e} m/N against an estimated "
-                           f"error {error:.1e} m/N of the static solve on this mesh)")
-                else:
-                    why = (f"is singular (reciprocal condition {max(lo, 0.0) / hi if hi > 0 else 0.0:.1e}, "
-                           f"eigenvalues {lo:.2e} to {hi:.2e} m/N): the deleted modes must move every interface DoF")
-                if max_keep >= 3:
-                    fix = f"keep at most {max_keep} modes of this part"
-                else:
-                    fix = ("no retained count works for this part on this mesh; use a coarser mesh "
-                           "(smaller --refine or n_elements) or another method")
-                raise FlexlvError(
-                    f"part {name!r}: keeping {n_kept} modes makes the residual flexibility B Psi_d at its "
-                    f"{J.size} interface DoFs inadmissible: it {why}; {fix}"
-                )
-            sl = parts.part_slice(i)
-            cols = sl.start + J
-            GCt[sl, :] = G @ C[:, cols].T
-        blocks.append(modes.shapes)
-        kept[name] = n_kept
-        labels += [f"{name}:{'rigid' if k < modes.n_rigid else 'mode'}{k + 1}" for k in range(n_kept)]
-    Phi_k = block_modes(parts, blocks)
-    if C.shape[0]:
-        A = C @ GCt
-        R = Phi_k - GCt @ sla.solve(A, C @ Phi_k, assume_a="sym")
-    else:
-        R = Phi_k
-    return Recovery(R, tuple(labels), {
-        "retained_modes": kept,
-        "size_rule": "sum of the retained free-free modes (interface forces eliminated)",
-    })

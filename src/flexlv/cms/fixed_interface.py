@@ -40,7 +40,39 @@ class FixedInterface(SynthesisMethod):
         -------
         Recovery
         """
-        return _recovery(parts, retained)
+        rep = parts.representative
+        per_part = []
+        boundary_reps: list[int] = []
+        for i, comp in enumerate(parts.components):
+            b = parts.interface_dofs(i)
+            internal, lam, Phi, Psi = fixed_interface_modes(comp, b, retained[comp.part.name])
+            off = int(parts.offsets[i])
+            per_part.append((off, b, internal, Phi, Psi))
+            boundary_reps += [int(rep[off + j]) for j in b]
+        bnd = sorted(set(boundary_reps))
+        bcol = {r: k for k, r in enumerate(bnd)}
+        n_eta = sum(p[3].shape[1] for p in per_part)
+        R = np.zeros((parts.n_dofs, n_eta + len(bnd)))
+        labels, kept = [], {}
+        c = 0
+        names = parts.vehicle.part_names
+        for (off, b, internal, Phi, Psi), name in zip(per_part, names):
+            k = Phi.shape[1]
+            R[off + internal, c:c + k] = Phi
+            cols = [n_eta + bcol[int(rep[off + j])] for j in b]
+            for jj, col in enumerate(cols):
+                R[off + internal, col] += Psi[:, jj]
+                R[off + b[jj], col] = 1.0
+            labels += [f"{name}:fixed_mode{m + 1}" for m in range(k)]
+            kept[name] = k
+            c += k
+        dof_labels = parts.dof_labels()
+        labels += [f"interface:{dof_labels[r]}" for r in bnd]
+        return Recovery(R, tuple(labels), {
+            "retained_modes": kept,
+            "interface_dofs": len(bnd),
+            "size_rule": f"kept fixed-interface modes ({n_eta}) plus independent interface DoFs ({len(bnd)})",
+        })
 
     def max_retained(self, parts: PartsFE) -> dict[str, int]:
         """Every internal DoF of each part (its DoFs less its interface DoFs).
@@ -67,39 +99,3 @@ class FixedInterface(SynthesisMethod):
         dict
         """
         return {c.part.name: 1 for c in parts.components}
-
-
-def _recovery(parts: PartsFE, retained: dict) -> Recovery:
-    rep = parts.representative
-    per_part = []
-    boundary_reps: list[int] = []
-    for i, comp in enumerate(parts.components):
-        b = parts.interface_dofs(i)
-        internal, lam, Phi, Psi = fixed_interface_modes(comp, b, retained[comp.part.name])
-        off = int(parts.offsets[i])
-        per_part.append((off, b, internal, Phi, Psi))
-        boundary_reps += [int(rep[off + j]) for j in b]
-    bnd = sorted(set(boundary_reps))
-    bcol = {r: k for k, r in enumerate(bnd)}
-    n_eta = sum(p[3].shape[1] for p in per_part)
-    R = np.zeros((parts.n_dofs, n_eta + len(bnd)))
-    labels, kept = [], {}
-    c = 0
-    names = parts.vehicle.part_names
-    for (off, b, internal, Phi, Psi), name in zip(per_part, names):
-        k = Phi.shape[1]
-        R[off + internal, c:c + k] = Phi
-        cols = [n_eta + bcol[int(rep[off + j])] for j in b]
-        for jj, col in enumerate(cols):
-            R[off + internal, col] += Psi[:, jj]
-            R[off + b[jj], col] = 1.0
-        labels += [f"{name}:fixed_mode{m + 1}" for m in range(k)]
-        kept[name] = k
-        c += k
-    dof_labels = parts.dof_labels()
-    labels += [f"interface:{dof_labels[r]}" for r in bnd]
-    return Recovery(R, tuple(labels), {
-        "retained_modes": kept,
-        "interface_dofs": len(bnd),
-        "size_rule": f"kept fixed-interface modes ({n_eta}) plus independent interface DoFs ({len(bnd)})",
-    })

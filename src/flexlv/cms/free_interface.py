@@ -41,30 +41,26 @@ class FreeInterface(SynthesisMethod):
         -------
         Recovery
         """
-        return _recovery(parts, retained)
-
-
-def _recovery(parts: PartsFE, retained: dict) -> Recovery:
-    blocks, kept = [], {}
-    for comp in parts.components:
-        name = comp.part.name
-        modes = retained_free_modes(comp, retained[name], "free-interface")
-        blocks.append(modes.shapes)
-        kept[name] = modes.lam.size
-    Phi_k = block_modes(parts, blocks)
-    C = parts.constraint_matrix().toarray()
-    if C.shape[0]:
-        N = sla.null_space(C @ Phi_k)
-        if N.shape[1] == 0:
-            raise FlexlvError("the retained free-interface modes admit no compatible motion; keep more modes")
-        R = Phi_k @ N
-    else:
-        R = Phi_k
-    n_constraints = Phi_k.shape[1] - R.shape[1]
-    labels = [f"free-interface:{k + 1}" for k in range(R.shape[1])]
-    return Recovery(R, tuple(labels), {
-        "retained_modes": kept,
-        "independent_constraints": n_constraints,
-        "size_rule": f"retained free-free modes ({Phi_k.shape[1]}) minus independent "
-                     f"interface constraints ({n_constraints})",
-    })
+        blocks, kept = [], {}
+        for comp in parts.components:
+            name = comp.part.name
+            modes = retained_free_modes(comp, retained[name], "free-interface")
+            blocks.append(modes.shapes)
+            kept[name] = modes.lam.size
+        Phi_k = block_modes(parts, blocks)
+        C = parts.constraint_matrix().toarray()
+        if C.shape[0]:
+            N = sla.null_space(C @ Phi_k)
+            if N.shape[1] == 0:
+                raise FlexlvError("the retained free-interface modes admit no compatible motion; keep more modes")
+            R = Phi_k @ N
+        else:
+            R = Phi_k
+        n_constraints = Phi_k.shape[1] - R.shape[1]
+        labels = [f"free-interface:{k + 1}" for k in range(R.shape[1])]
+        return Recovery(R, tuple(labels), {
+            "retained_modes": kept,
+            "independent_constraints": n_constraints,
+            "size_rule": f"retained free-free modes ({Phi_k.shape[1]}) minus independent "
+                         f"interface constraints ({n_constraints})",
+        })
