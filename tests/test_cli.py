@@ -226,7 +226,7 @@ def test_refine_option(capsys):
 # ------------------------------------------------ the commands print the library's studies (issue 13)
 def test_bode_json_is_the_frf_study(tmp_path, capsys, fem, reduced):
     import numpy as np
-    from flexlv.response import frequency_grid
+    from flexlv.frf import frequency_grid
     from flexlv.studies.frf import frf_study
     code, out, _ = run(capsys, "bode", "--methods", "fem,double-compatible", "--n-freq", "120", "--no-hinf",
                        "--output", "w_nose", "--out", str(tmp_path / "b.png"), "--format", "json")

@@ -24,7 +24,7 @@ from flexlv.comparison import ConvergenceStudy, compare_frequencies  # noqa: E40
 from flexlv.errors import FlexlvError  # noqa: E402
 from flexlv.io.output import MANIFEST, write_figure  # noqa: E402
 from flexlv.published import paper_table1  # noqa: E402
-from flexlv.response import compare_frequency_responses, frequency_grid  # noqa: E402
+from flexlv.frf import compare_frequency_responses, frequency_grid  # noqa: E402
 from flexlv.studies.attitude import robustness_sweep  # noqa: E402
 
 SENSOR_Z = 15.0

@@ -7,7 +7,7 @@ user gives (a closed-loop gimbal angle, say); a thrust history can be given
 instead.  The exact modal recurrence (:func:`~flexlv.modal_response.modal_forced_response`)
 is the default solver, python-control's ``forced_response`` the second route.
 
-The FRF comparison that used to live here is :mod:`flexlv.frf`.
+The FRF comparison is :mod:`flexlv.frf`.
 """
 
 from __future__ import annotations
@@ -18,8 +18,6 @@ import control
 import numpy as np
 
 from .errors import FlexlvError, check_time_grid
-# re-exported for one release: the FRF comparison moved to flexlv.frf (import it from there)
-from .frf import FrfError, compare_frequency_responses, frf_error, frequency_grid  # noqa: F401
 from .frf import SOLVERS, check_solver
 
 __all__ = ["flight_response", "thrust_inputs", "flight_time_grid", "inertia_relief_static_response",

@@ -139,7 +139,7 @@ def frf_study(models: dict, input: str, output: str, omega: np.ndarray, damping:
     input, output : str
         Plant signals (:func:`flexlv.plant`); ``w_z30.5`` is accepted and named ``w_z30p5``.
     omega : ndarray
-        Frequencies (rad/s), e.g. :func:`flexlv.response.frequency_grid`.
+        Frequencies (rad/s), e.g. :func:`flexlv.frf.frequency_grid`.
     damping : float
         Modal damping ratio of the elastic modes.
     hinf : bool
