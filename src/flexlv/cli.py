@@ -445,7 +445,8 @@ def cmd_response(args) -> int:
     check_positive(args.dt, "--dt", "s")
     _time_step(args.dt, t_end, MAX_TIME_STEPS)
     check_positive(args.csv_dt, "--csv-dt", "s")
-    solver = "python-control" if args.solver == "forced_response" else args.solver  # the old name: an alias
+    from .frf import check_solver
+    solver = check_solver(args.solver)  # "forced_response", the old name, is an alias of "python-control"
     t0 = time.perf_counter()
     models = _models(vehicle, methods, keep)
     f1 = _first_elastic_hz(models[methods[0]])
