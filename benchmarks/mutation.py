@@ -13,6 +13,14 @@ Usage::
     python benchmarks/mutation.py                       # the whole core (about 20 min on 2 cores)
     python benchmarks/mutation.py --modules element,trajectory
     python benchmarks/mutation.py --list                # the module names and their files
+    python benchmarks/mutation.py --modules cms --workdir DIR --report-only --recheck
+                                                        # apply each survivor against the whole selection
+
+``--recheck`` exists because mutmut's "survived" is not always right: mutmut runs, for each mutant, only
+the tests its coverage stats link to the mutated function, and a test that reuses a model built by an
+earlier test (a module-scoped fixture) is not linked.  The recheck runs every survivor against the
+module's whole test selection, as of the checkout (the tests are copied into the run's ``mutants/`` tree
+first), and counts a failure there as a kill, naming the first failing test.
 
 Exit codes: 0 every mutant killed or explained, 1 unexplained survivors (or mutants not run to a
 verdict), 2 usage error or mutmut failure.
@@ -35,6 +43,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_OUT = ROOT / "benchmarks" / "mutation-survivors.json"
 EQUIVALENT_FILE = ROOT / "benchmarks" / "mutation-equivalent.json"
+# one file of judged-equivalent mutants per module as well (mutation-equivalent-<module>.json), so that each
+# module's triage has one writer
+EQUIVALENT_GLOB = "mutation-equivalent*.json"
 
 # short name -> (the only_mutate globs of that part of the core, the tests that exercise it).  Each run uses
 # the union of its modules' tests, not pyproject's whole selection: mutmut runs every test that touches a
@@ -56,27 +67,39 @@ MODULES = {
     "attitude": (["src/flexlv/autopilot/actuator.py", "src/flexlv/autopilot/closed_loop.py",
                   "src/flexlv/autopilot/design.py", "src/flexlv/autopilot/filters.py",
                   "src/flexlv/autopilot/margins.py"],
-                 ["test_attitude", "test_response", "test_mutation_kills_attitude"]),
-    # the newer physics modules (issue 16: "and the new physics modules as they land"); configured so that
-    # the script can run them, not yet run to completion (docs/mutation.md)
+                 ["test_attitude", "test_response", "test_mutation_kills_attitude",
+                  "test_mutation_kills_attitude_margins"]),
+    # the newer physics modules (issue 16: "and the new physics modules as they land")
     "loop_margins": (["src/flexlv/autopilot/loop_margins.py"], ["test_loop_margins", "test_attitude"]),
     "schedule": (["src/flexlv/autopilot/schedule.py"], ["test_schedule"]),
     "load_relief": (["src/flexlv/autopilot/load_relief.py"], ["test_maxq"]),
     "loads": (["src/flexlv/loads.py"], ["test_loads"]),
     "coefficient_plant": (["src/flexlv/coefficient_plant.py"], ["test_coefficient_plant"]),
     "aeroelastic": (["src/flexlv/aeroelastic.py"], ["test_aeroelastic"]),
+    # the vehicle in flight (issue 14) and the air (issue 15); the plot modules draw figures, not numerics
+    "propellant": (["src/flexlv/vehicle/propellant.py", "src/flexlv/flight/depletion.py"],
+                   ["test_propellant", "test_variable_mass_ascent", "test_flight_models"]),
+    "tracking": (["src/flexlv/flight/tracking.py"], ["test_mode_tracking", "test_flight_models"]),
+    "frozen": (["src/flexlv/flight/frozen.py"], ["test_flight_models", "test_mode_tracking"]),
+    "ltv": (["src/flexlv/flight/ltv.py"], ["test_ltv_response", "test_flight_responses"]),
+    "direct": (["src/flexlv/flight/direct.py"], ["test_direct_response"]),
+    "flight_responses": (["src/flexlv/flight/responses.py"], ["test_flight_responses", "test_flight_study"]),
+    "atmosphere": (["src/flexlv/aero/atmosphere.py"], ["test_atmosphere", "test_drag"]),
+    "aero_distribution": (["src/flexlv/aero/distribution.py", "src/flexlv/vehicle/aero.py"],
+                          ["test_aero_distribution", "test_aeroelastic"]),
+    "wind": (["src/flexlv/aero/wind.py"], ["test_wind"]),
 }
 
 
 # mutmut's status words, grouped into the counts this script reports
-KILLED = {"killed", "caught by type check"}
+KILLED = {"killed", "caught by type check", "killed on recheck"}
 SURVIVED = {"survived"}
 TIMEOUT = {"timeout"}
 NO_TESTS = {"no tests"}
 NOT_CHECKED = {"not checked"}  # an interrupted run
 
 
-COUNTS = ("mutants", "killed", "survived", "no_tests", "timeout", "not_checked", "other")
+COUNTS = ("mutants", "killed", "recheck_kills", "survived", "no_tests", "timeout", "not_checked", "other")
 
 
 class MutationError(Exception):
@@ -96,6 +119,11 @@ def parse_args(argv=None):
                    help="scratch directory for the copy (default: a new temporary directory, removed after)")
     p.add_argument("--report-only", action="store_true",
                    help="do not run mutmut: report the results already in --workdir (e.g. of an interrupted run)")
+    p.add_argument("--recheck", action="store_true",
+                   help="apply every survivor not judged equivalent against the module's whole test selection "
+                        "(mutmut runs only the tests its coverage links to a function); a failure is a kill")
+    p.add_argument("--names", default="",
+                   help="with --recheck: only these mutants (comma-separated names), e.g. after writing a kill test")
     p.add_argument("--list", action="store_true", help="print the module names and their files, then exit")
     return p.parse_args(argv)
 
@@ -107,6 +135,18 @@ def chosen_modules(spec: str) -> list[str]:
         raise MutationError(f"--modules: unknown module(s) {unknown or spec!r}; choose from {', '.join(MODULES)}"
                             " or 'all'")
     return names
+
+
+def tests_of(names: list[str]) -> list[str]:
+    """The test files of these modules: their MODULES lists, and ``test_mutation_kills_<module>.py`` where it exists.
+
+    The kill files come first, so that a recheck stops at the test written for a mutant (pytest -x) before the
+    slower general tests.
+    """
+    listed = [f"tests/{t}.py" for n in names for t in MODULES[n][1]]
+    kills = [f"tests/test_mutation_kills_{n}.py" for n in names if (ROOT / f"tests/test_mutation_kills_{n}.py").exists()]
+    ordered = list(dict.fromkeys(kills + listed))
+    return [t for t in ordered if "mutation_kills" in t] + [t for t in ordered if "mutation_kills" not in t]
 
 
 def module_of(file_glob_hit: str) -> str:
@@ -124,7 +164,7 @@ def prepare_copy(work: Path, names: list[str]) -> None:
         shutil.copy2(ROOT / item, work / item)
     text = (work / "pyproject.toml").read_text()
     globs = [g for n in names for g in MODULES[n][0]]
-    tests = list(dict.fromkeys(f"tests/{t}.py" for n in names for t in MODULES[n][1]))
+    tests = tests_of(names)
     missing = [t for t in tests if not (ROOT / t).exists()]
     if missing:
         raise MutationError(f"benchmarks/mutation.py MODULES names missing test files: {', '.join(missing)}")
@@ -147,6 +187,65 @@ def run_mutmut(work: Path, max_children: int) -> float:
         tail = (work / "mutmut-run.log").read_text()[-2000:]
         raise MutationError(f"mutmut run failed (exit {rc}) in {work}:\n{tail}")
     return time.perf_counter() - t0
+
+
+def equivalents() -> dict[str, str]:
+    """Every mutant judged equivalent, with its reason, from benchmarks/mutation-equivalent*.json."""
+    found: dict[str, str] = {}
+    for path in sorted(EQUIVALENT_FILE.parent.glob(EQUIVALENT_GLOB)):
+        try:
+            table = json.loads(path.read_text())
+        except json.JSONDecodeError as exc:
+            raise MutationError(f"{path.relative_to(ROOT)}: not valid JSON ({exc}); fix the file") from exc
+        if not isinstance(table, dict) or not all(isinstance(v, str) and v for v in table.values()):
+            raise MutationError(f"{path.relative_to(ROOT)}: must map each mutant name to its reason (a string)")
+        found.update(table)
+    return found
+
+
+RECHECK_FILE = "recheck.json"
+
+
+def recheck(work: Path, mutants: list[str], tests: list[str], max_children: int) -> dict[str, str]:
+    """Apply each mutant against the whole selection ``tests``; return {mutant: first failing test} for kills.
+
+    Verdicts of kills are kept in ``<work>/recheck.json`` (a kill stays a kill while tests are only added), so an
+    interrupted recheck continues; a survivor is always run again.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    mutated = work / "mutants"
+    # the checkout's tests (with kill tests written after the run) replace the run's copy; tests are never mutated
+    for item in ("tests",):
+        shutil.rmtree(mutated / item, ignore_errors=True)
+        shutil.copytree(ROOT / item, mutated / item, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    shutil.copy2(ROOT / "conftest.py", mutated / "conftest.py")
+    cache_path = work / RECHECK_FILE
+    killed: dict[str, str] = json.loads(cache_path.read_text()) if cache_path.exists() else {}
+    todo = [m for m in mutants if m not in killed]
+    base_env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    base_env["OPENBLAS_NUM_THREADS"] = "1"
+    cmd = ["nice", "-n", "19", sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:xdist", "-p", "no:cacheprovider",
+           "-o", "addopts=", "--timeout=300", *tests]
+
+    def run(mutant: str) -> tuple[str, str | None]:
+        env = dict(base_env, MUTANT_UNDER_TEST=mutant)
+        try:
+            out = subprocess.run(cmd, check=False, cwd=mutated, env=env, capture_output=True, text=True, timeout=1200)
+        except subprocess.TimeoutExpired:
+            return mutant, "timeout (whole selection over 20 min)"
+        if out.returncode == 0:
+            return mutant, None
+        hit = re.search(r"^(?:FAILED|ERROR) (\S+)", out.stdout, re.MULTILINE)
+        return mutant, hit.group(1) if hit else f"pytest exit {out.returncode}"
+
+    with ThreadPoolExecutor(max_children) as pool:
+        for k, (mutant, verdict) in enumerate(pool.map(run, todo), 1):
+            print(f"  recheck {k}/{len(todo)} {mutant}: {verdict or 'survives the whole selection'}", flush=True)
+            if verdict:
+                killed[mutant] = verdict
+                cache_path.write_text(json.dumps(killed, indent=1) + "\n")
+    return {m: killed[m] for m in mutants if m in killed}
 
 
 def statuses(work: Path) -> dict[str, str]:
@@ -221,7 +320,23 @@ def main(argv=None) -> int:
                   f"{', resuming' if resume else ''})", flush=True)
             seconds = run_mutmut(work, args.max_children)
         status = statuses(work)
-        equivalent = json.loads(EQUIVALENT_FILE.read_text()) if EQUIVALENT_FILE.exists() else {}
+        equivalent = equivalents()
+        rechecked: dict[str, str] = {}
+        if args.recheck:
+            wanted = {n.strip() for n in args.names.split(",") if n.strip()}
+            unknown = sorted(wanted - set(status))
+            if unknown:
+                raise MutationError(f"--names: not mutants of this run: {', '.join(unknown)}")
+            candidates = [m for m, st in sorted(status.items())
+                          if (st in SURVIVED or st in NO_TESTS) and m not in equivalent and (not wanted or m in wanted)]
+            tests = tests_of(names)
+            missing = [t for t in tests if not (ROOT / t).exists()]
+            if missing:
+                raise MutationError(f"benchmarks/mutation.py MODULES names missing test files: {', '.join(missing)}")
+            print(f"rechecking {len(candidates)} survivors against {' '.join(tests)}", flush=True)
+            rechecked = recheck(work, candidates, tests, args.max_children)
+            for mutant in rechecked:
+                status[mutant] = "killed on recheck"
         survivors = []
         for mutant, st in sorted(status.items()):
             if st in KILLED or st in NOT_CHECKED:
@@ -240,6 +355,7 @@ def main(argv=None) -> int:
         mod = module_of(source_file(mutant))
         c = per_module.setdefault(mod, dict.fromkeys(COUNTS, 0))
         c["mutants"] += 1
+        c["recheck_kills"] += st == "killed on recheck"
         c["killed" if st in KILLED else "survived" if st in SURVIVED else "timeout" if st in TIMEOUT
           else "no_tests" if st in NO_TESTS else "not_checked" if st in NOT_CHECKED else "other"] += 1
     total = {k: sum(c[k] for c in per_module.values()) for k in COUNTS}
@@ -248,7 +364,8 @@ def main(argv=None) -> int:
     survivors = [s for s in survivors if s["status"] not in TIMEOUT]
     unexplained = [s for s in survivors if not s["equivalent"]]
     report = {"modules": names, "seconds": None if math.isnan(seconds) else round(seconds, 1), "counts": per_module, "total": total,
-              "n_unexplained": len(unexplained), "timeouts": timeouts, "survivors": survivors}
+              "n_unexplained": len(unexplained), "timeouts": timeouts,
+              "killed_on_recheck": rechecked, "survivors": survivors}
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(report, indent=1) + "\n")
     if args.workdir is None:
