@@ -178,8 +178,7 @@ def prepare_copy(work: Path, names: list[str]) -> None:
 def run_mutmut(work: Path, max_children: int) -> float:
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}  # the root conftest sets the path
     env["OPENBLAS_NUM_THREADS"] = "1"
-    mutmut = shutil.which("mutmut") or str(Path(sys.executable).with_name("mutmut"))
-    cmd = ["nice", "-n", "19", mutmut, "run", "--max-children", str(max_children)]
+    cmd = ["nice", "-n", "19", MUTMUT, "run", "--max-children", str(max_children)]
     t0 = time.perf_counter()
     with open(work / "mutmut-run.log", "w") as log:
         rc = subprocess.call(cmd, cwd=work, env=env, stdout=log, stderr=subprocess.STDOUT)
@@ -204,6 +203,9 @@ def equivalents() -> dict[str, str]:
 
 
 RECHECK_FILE = "recheck.json"
+# the mutmut next to this interpreter (a venv's), else the one on PATH
+MUTMUT = (str(Path(sys.executable).with_name("mutmut")) if Path(sys.executable).with_name("mutmut").exists()
+          else shutil.which("mutmut") or "mutmut")
 
 
 def recheck(work: Path, mutants: list[str], tests: list[str], max_children: int) -> dict[str, str]:
@@ -249,7 +251,7 @@ def recheck(work: Path, mutants: list[str], tests: list[str], max_children: int)
 
 
 def statuses(work: Path) -> dict[str, str]:
-    out = subprocess.run([shutil.which("mutmut") or "mutmut", "results", "--all", "true"], cwd=work,
+    out = subprocess.run([MUTMUT, "results", "--all", "true"], cwd=work,
                          capture_output=True, text=True, check=True).stdout
     result = {}
     for line in out.splitlines():
@@ -266,7 +268,7 @@ def source_file(mutant: str) -> str:
 
 
 def diff_of(work: Path, mutant: str) -> str:
-    out = subprocess.run([shutil.which("mutmut") or "mutmut", "show", mutant], check=False, cwd=work,
+    out = subprocess.run([MUTMUT, "show", mutant], check=False, cwd=work,
                          capture_output=True, text=True).stdout
     return "\n".join(out.splitlines()[1:])  # drop mutmut's "# name: status" header
 
