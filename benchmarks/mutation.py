@@ -375,11 +375,11 @@ def main(argv=None) -> int:
     minutes = f"{seconds / 60:.1f} min" if not math.isnan(seconds) else "report only"
 
     # kill rate: (killed + timeout) over the mutants run to a verdict (an interrupted run leaves some not checked)
-    print(f"{'module':15s}" + "".join(f"{k:>12s}" for k in COUNTS) + f"{'kill rate':>10s}")
+    print(f"{'module':18s}" + "".join(f"{k:>14s}" for k in COUNTS) + f"{'kill rate':>10s}")
     for mod, c in sorted(per_module.items()) + [("total", total)]:
         n_run = c["mutants"] - c["not_checked"]
         rate = 100.0 * (c["killed"] + c["timeout"]) / n_run if n_run else float("nan")
-        print(f"{mod:15s}" + "".join(f"{c[k]:12d}" for k in COUNTS) + f"{rate:9.1f}%")
+        print(f"{mod:18s}" + "".join(f"{c[k]:14d}" for k in COUNTS) + f"{rate:9.1f}%")
     print(f"{len(survivors) - len(unexplained)} survivors explained as equivalent, {len(unexplained)} unexplained; "
           f"{minutes}; report: {args.out}")
     for s in unexplained:
