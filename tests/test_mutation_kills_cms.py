@@ -367,3 +367,251 @@ def test_reduce_fem_refuses_a_retained_mode_option(option):
     # reference: build_model's documented rule, which reduce("fem") hands on: keep and cutoff_hz are not for "fem"
     with pytest.raises(FlexlvError, match="apply to the reduction methods, not to fem"):
         reduce(flexlv.paper_vehicle(), "fem", **option)
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# The last 83 survivors of the full run (DoubleCompatible and FixedInterface recoveries, the refusal messages of
+# the double-compatible method, the sparse route of the fixed-interface modes, residual flexibility, _spectrum).
+
+def _fine_core_vehicle():
+    # the paper vehicle with a 385-element core (1158 DoFs > DENSE_LIMIT): the core takes the sparse routes
+    import dataclasses
+    v = flexlv.paper_vehicle()
+    return dataclasses.replace(v, parts=tuple(dataclasses.replace(p, n_elements=385) if p.name == "core" else p
+                                              for p in v.parts))
+
+
+@pytest.fixture(scope="module")
+def fine_core():
+    pf = PartsFE(_fine_core_vehicle())
+    i = pf.part_idx("core")
+    assert pf.components[i].n_dofs > 1000
+    return pf, pf.components[i], pf.interface_dofs(i)
+
+
+@pytest.fixture(scope="module")
+def booster_spectrum():
+    # second route for every double-compatible check on booster1: scipy's dense eigh of the free-free part, and
+    # B Psi_d(k) = Phi_d[J] Lambda_d^-1 Phi_d[J]^T of its deleted modes k..n-1 (the paper's Eq. 11 at the joints)
+    import scipy.linalg as sla
+    pf = PartsFE(flexlv.paper_vehicle())
+    comp, J = pf.components[0], pf.interface_dofs(0)
+    lam, Phi = sla.eigh(comp.K.toarray(), comp.M.toarray())
+
+    def bpsi(k):
+        return (Phi[J, k:] / lam[k:]) @ Phi[J, k:].T
+
+    return pf, comp, J, lam, Phi, bpsi
+
+
+def test_spectrum_is_that_of_the_symmetric_part_and_admissibility_is_strict():
+    # closed forms: the symmetric part of D + A (A antisymmetric) is D; the documented rule is strict ("above"):
+    # a reciprocal condition of exactly SINGULAR_RCOND, or a smallest eigenvalue of exactly ROUNDOFF_MARGIN x the
+    # noise, is refused
+    import flexlv.cms.double_compatible as dc
+    A = np.array([[0.0, 3.0, -1.0], [-3.0, 0.0, 2.0], [1.0, -2.0, 0.0]])
+    assert dc._spectrum(np.diag([1.0, 2.0, 4.0]) + A) == (1.0, 4.0)
+    assert dc._spectrum(np.diag([1e-12, 1.0])) == (1e-12, 1.0)  # exact: the eigenvalues of a diagonal
+    assert dc.SINGULAR_RCOND == 1e-12 and dc.ROUNDOFF_MARGIN == 10.0
+    assert not dc._admissible(np.diag([1e-12, 1.0]))
+    assert dc._admissible(np.diag([2e-12, 1.0]))
+    assert not dc._admissible(np.diag([1.0, 2.0]), noise=0.1)  # 10 x 0.1 == 1.0 exactly
+    assert dc._admissible(np.diag([1.0, 2.0]), noise=0.09)
+    assert not dc._admissible(np.zeros((2, 2))) and not dc._admissible(-np.eye(2))
+
+
+def test_residual_flexibility_of_none_and_of_one_deleted_mode(booster_spectrum):
+    # second route: with every mode kept the residual flexibility is zero; with one deleted it is that mode's
+    # phi phi_J^T / lam (the top eigenpair of scipy's eigh; the sign of phi cancels)
+    from flexlv.cms.common import component_free_modes, residual_flexibility
+    pf, comp, J, lam, Phi, _ = booster_spectrum
+    n = comp.n_dofs
+    zero = residual_flexibility(comp, component_free_modes(comp, n), J)
+    assert zero.shape == (n, J.size) and not zero.any()
+    one = residual_flexibility(comp, component_free_modes(comp, n - 1), J)
+    ref = np.outer(Phi[:, -1], Phi[J, -1]) / lam[-1]
+    np.testing.assert_allclose(one, ref, rtol=0, atol=1e-9 * np.abs(ref).max())  # observed ~1e-16 relative
+    with pytest.raises(FlexlvError, match="part 'booster1': the residual flexibility needs its 3 rigid modes"):
+        residual_flexibility(comp, component_free_modes(comp, 2), J)
+
+
+def test_double_compatible_labels_details_and_method_name():
+    # the documented coordinates: each part's kept free-free modes, its 3 rigid modes first (free-free beam),
+    # numbered from 1 within the part; details name the retained modes, the size rule and the size
+    v = flexlv.paper_vehicle()
+    keep = {"booster1": 4, "core": 5, "booster3": 3}
+    red = reduce(v, "double-compatible", keep=keep)
+    expected = []
+    for name, k in keep.items():
+        expected += [f"{name}:rigid{j}" for j in (1, 2, 3)] + [f"{name}:mode{j}" for j in range(4, k + 1)]
+    assert red.coordinate_labels == tuple(expected)
+    assert red.n_dofs == 12 and red.details["dofs"] == 12
+    assert red.details["retained_modes"] == keep and red.details["size_rule"]
+    with pytest.raises(FlexlvError, match="for the double-compatible method"):
+        reduce(v, "double-compatible", keep=2)
+
+
+def test_fixed_interface_labels_and_details():
+    # module docstring: kept fixed-interface modes plus the 4 independent interface DoFs (the w and u of the two
+    # joint stations, each shared by the three parts), labelled part:fixed_mode1.. and interface:<a joint DoF>
+    v = flexlv.paper_vehicle()
+    keep = {"booster1": 2, "core": 3, "booster3": 1}
+    red = reduce(v, "fixed-interface", keep=keep)
+    pf = red.parts
+    modal = [f"{n}:fixed_mode{j}" for n, k in keep.items() for j in range(1, k + 1)]
+    assert red.coordinate_labels[:6] == tuple(modal)
+    interface = red.coordinate_labels[6:]
+    dof_labels = pf.dof_labels()
+    joint_dofs = {dof_labels[int(pf.offsets[i]) + j] for i in range(len(v.parts)) for j in pf.interface_dofs(i)}
+    assert len(interface) == 4 and all(lb.startswith("interface:") and lb[10:] in joint_dofs for lb in interface)
+    assert red.n_dofs == 10 and red.details["dofs"] == 10 and red.details["interface_dofs"] == 4
+    assert red.details["retained_modes"] == keep and red.details["size_rule"]
+
+
+def test_double_compatible_on_a_single_part_keeps_its_free_free_modes():
+    # no joint: no interface force to eliminate, R = Phi_k; the frequencies are the FEM's (observed ~1e-13)
+    red = reduce(BEAM, "double-compatible", keep=8)
+    np.testing.assert_allclose(red.frequencies(8)[3:], flexlv.fem_model(BEAM).frequencies(8)[3:], rtol=1e-9)
+
+
+def test_too_many_modes_leave_fewer_deleted_modes_than_interface_dofs(booster_spectrum, monkeypatch):
+    # booster1: 48 DoFs, 4 interface DoFs.  Keeping 45 leaves 3 deleted modes for 4 DoFs: refused by counting,
+    # with the limit 32 (the second route: B Psi_d(32) is the last non-singular one, reciprocal condition 4e-2,
+    # B Psi_d(33) has 4e-17).  Keeping 44 leaves 4: counted fine, refused by the spectrum.
+    import flexlv.cms.double_compatible as dc
+    pf, comp, J, lam, Phi, bpsi = booster_spectrum
+    rc = [np.linalg.eigvalsh(bpsi(k)) for k in (32, 33)]
+    assert rc[0][0] / rc[0][-1] > 1e-2 and rc[1][0] / rc[1][-1] < 1e-12
+    v = flexlv.paper_vehicle()
+    with pytest.raises(FlexlvError, match=r"part 'booster1': keeping 45 of 48 modes leaves 3 deleted modes for 4 "
+                                          r"interface DoFs, .*; keep at most 32 modes of this part$"):
+        reduce(v, "double-compatible", keep={"booster1": 45})
+    with pytest.raises(FlexlvError, match=r"part 'booster1': keeping 44 modes makes the residual flexibility B Psi_d "
+                                          r"at its 4 interface DoFs inadmissible: it is singular .*; keep at most 32 "):
+        reduce(v, "double-compatible", keep={"booster1": 44})
+    # dense means at most DENSE_LIMIT DoFs (largest_admissible_retained's docstring); a larger part gets the
+    # counting bound n_dofs - n_interface + 1 = 45 instead of the exact limit
+    monkeypatch.setattr(dc, "DENSE_LIMIT", comp.n_dofs)
+    with pytest.raises(FlexlvError, match="keep at most 32 modes of this part$"):
+        reduce(v, "double-compatible", keep={"booster1": 45})
+    monkeypatch.setattr(dc, "DENSE_LIMIT", comp.n_dofs - 1)
+    with pytest.raises(FlexlvError, match=r"keep fewer than 45 modes of this part \(an upper bound"):
+        reduce(v, "double-compatible", keep={"booster1": 45})
+
+
+def test_the_limit_of_a_small_part_is_found_beside_a_large_part():
+    # a vehicle whose core is large (1158 DoFs, where largest_admissible_retained cannot go): booster1's refusal
+    # still names its own limit, 32, the same as on the paper's mesh (booster1 is unchanged)
+    v = _fine_core_vehicle()
+    with pytest.raises(FlexlvError, match="leaves 3 deleted modes .*; keep at most 32 modes of this part$"):
+        reduce(v, "double-compatible", keep={"booster1": 45, "core": 20})
+    with pytest.raises(FlexlvError, match="keeping 33 modes makes .* inadmissible: .*; keep at most 32 modes"):
+        reduce(v, "double-compatible", keep={"booster1": 33, "core": 20})
+
+
+def _number(pattern, text):
+    import re
+    hit = re.search(pattern, text)
+    assert hit, text
+    return [float(g) for g in hit.groups()]
+
+
+@pytest.mark.parametrize("floor, limit", [(2e-11, 3), (1e-10, 0)])
+def test_refusal_reports_the_spectrum_and_the_largest_count(booster_spectrum, monkeypatch, floor, limit):
+    # fault injection: a stricter admissibility (smallest eigenvalue of B Psi_d above `floor` m/N as well) makes
+    # keep=10 inadmissible.  The message must report B Psi_d(10)'s spectrum (second route: 2.51e-12 to 8.53e-12
+    # m/N, reciprocal condition 0.294) and the largest count the same rule admits, from the second route's
+    # spectra of every count (lambda_min(3) = 4.1e-11, lambda_min(4) = 6.1e-12): 3 for 2e-11, none for 1e-10
+    import flexlv.cms.double_compatible as dc
+    pf, comp, J, lam, Phi, bpsi = booster_spectrum
+    ev = {k: np.linalg.eigvalsh(bpsi(k)) for k in range(3, comp.n_dofs - J.size + 1)}
+    ok = [k for k, e in ev.items() if e[0] > floor and e[0] > 1e-12 * e[-1]]
+    assert max(ok, default=0) == limit
+    true_admissible = dc._admissible
+    monkeypatch.setattr(dc, "_admissible", lambda B, noise=0.0: true_admissible(B, noise)
+                        and np.linalg.eigvalsh(0.5 * (B + B.T))[0] > floor)
+    with pytest.raises(FlexlvError) as info:
+        reduce(flexlv.paper_vehicle(), "double-compatible", keep={"booster1": 10})
+    msg = str(info.value)
+    rcond, lo, hi = _number(r"is singular \(reciprocal condition (\S+), eigenvalues (\S+) to (\S+) m/N\)", msg)
+    lo_ref, hi_ref = ev[10][0], ev[10][-1]
+    np.testing.assert_allclose([lo, hi], [lo_ref, hi_ref], rtol=5e-3)  # printed to 3 digits
+    assert rcond == pytest.approx(lo_ref / hi_ref, rel=0.02)            # printed to 2 digits
+    if limit:
+        assert msg.endswith(f"; keep at most {limit} modes of this part")
+    else:
+        assert msg.endswith("; no retained count works for this part on this mesh; use a coarser mesh "
+                            "(smaller --refine or n_elements) or another method")
+
+
+def _static_route(monkeypatch):
+    # booster1 forced onto the static (large-part) route: its modes without the deleted ones, as the sparse
+    # solver returns them, so that B Psi_d = x_J - (retained elastic flexibility), the same matrix in exact
+    # arithmetic as the dense route's sum over the deleted modes
+    import dataclasses
+
+    import flexlv.cms.double_compatible as dc
+    true_retained = dc.retained_free_modes
+    monkeypatch.setattr(dc, "retained_free_modes", lambda *a: dataclasses.replace(
+        true_retained(*a), deleted_lam=None, deleted_shapes=None))
+    return dc
+
+
+def test_static_route_refusal_is_structural_with_the_dense_limit(booster_spectrum, monkeypatch):
+    # one mode above the limit: B Psi_d(33) is singular (second route: reciprocal condition 4e-17, largest
+    # eigenvalue 8.5e-13 m/N, far above the static solve's error 4e-22 m/N), so the refusal must call it singular,
+    # not lost in round-off, and the static route's limit is the dense route's 32
+    pf, comp, J, lam, Phi, bpsi = booster_spectrum
+    _static_route(monkeypatch)
+    with pytest.raises(FlexlvError) as info:
+        reduce(flexlv.paper_vehicle(), "double-compatible", keep={"booster1": 33})
+    msg = str(info.value)
+    assert "inadmissible: it is singular (reciprocal condition" in msg and msg.endswith("keep at most 32 modes of "
+                                                                                        "this part")
+    _, hi = _number(r"eigenvalues (\S+) to (\S+) m/N", msg)
+    assert hi == pytest.approx(np.linalg.eigvalsh(bpsi(33))[-1], rel=5e-3)
+
+
+def test_static_route_refusal_within_the_solve_error_is_lost_in_round_off(booster_spectrum, monkeypatch):
+    # fault injection: a static solve whose error estimate (1e-12 m/N, as on a very fine mesh) is within
+    # ROUNDOFF_MARGIN of B Psi_d(33)'s largest eigenvalue (8.5e-13 m/N): the refusal must say lost in round-off
+    import flexlv.cms.double_compatible as dc
+    _static_route(monkeypatch)
+    true_elastic = dc.elastic_flexibility
+    monkeypatch.setattr(dc, "elastic_flexibility", lambda *a: (true_elastic(*a)[0], 1e-12))
+    with pytest.raises(FlexlvError, match=r"inadmissible: it is lost in round-off \(eigenvalues .* m/N against an "
+                                          r"estimated error 1.0e-12 m/N of the static solve on this mesh\)"):
+        reduce(flexlv.paper_vehicle(), "double-compatible", keep={"booster1": 33})
+
+
+def test_fixed_interface_modes_of_a_large_part_check_the_sparse_solution(fine_core, monkeypatch):
+    # fault injection on the sparse route: (a) a solver that loses the 2nd mode is caught by the Sturm count
+    # against the extra mode asked for, in a message naming the part; (b) a solver that returns no extra mode
+    # (documented: it returns at most n - 1) gives the same modes, unchecked by Sturm; (c) a first eigenvalue 1 %
+    # off (shape exact) fails the residual check of mode 1 (a held part has no rigid mode to skip)
+    import flexlv.cms.common as common
+    pf, comp, J = fine_core
+    true_sparse = common.sparse_lowest_modes
+    ref = common.fixed_interface_modes(comp, J, 3)
+
+    def skipping(K, M, k, n_extra=0):
+        lam, vec = true_sparse(K, M, k + 1, n_extra)
+        return np.delete(lam, 1), np.delete(vec, 1, axis=1)
+
+    def no_extra(K, M, k, n_extra=0):
+        return true_sparse(K, M, k)
+
+    def first_off(K, M, k, n_extra=0):
+        lam, vec = true_sparse(K, M, k, n_extra)
+        return np.r_[1.01 * lam[0], lam[1:]], vec
+
+    monkeypatch.setattr(common, "sparse_lowest_modes", skipping)
+    with pytest.raises(FlexlvError, match=r"fixed-interface modes of part 'core' \(\d+ DoFs\): Sturm count .* "
+                                          r"skipped 1 mode"):
+        common.fixed_interface_modes(comp, J, 3)
+    monkeypatch.setattr(common, "sparse_lowest_modes", no_extra)
+    internal, lam, Phi, Psi = common.fixed_interface_modes(comp, J, 3)
+    np.testing.assert_array_equal(lam, ref[1])
+    monkeypatch.setattr(common, "sparse_lowest_modes", first_off)
+    with pytest.raises(FlexlvError, match=r"fixed-interface modes of part 'core' .*: mode 1 \(omega\^2"):
+        common.fixed_interface_modes(comp, J, 3)
