@@ -86,7 +86,7 @@ def test_register_refuses_bad_names_and_unregister_unknown():
 
     for bad in (5, "", "fem", "a,b"):
         obj = Nameless()
-        setattr(Nameless, "name", bad)
+        Nameless.name = bad
         with pytest.raises(FlexlvError, match="non-empty name"):
             register(obj)
     with pytest.raises(FlexlvError):
@@ -158,7 +158,7 @@ def test_double_compatible_limit_is_where_reduce_starts_refusing():
 def test_fixed_interface_modes_refuse_a_solver_that_skips_a_mode(monkeypatch):
     # fault injection: an eigen-solver that loses the second fixed-interface mode must be caught by the Sturm
     # count against the next eigenvalue (eigen.verify_modes), not accepted
-    import flexlv.cms.common as common
+    from flexlv.cms import common
     true_dense = common.dense_modes
 
     def skipping(K, M):
@@ -205,10 +205,14 @@ def test_fixed_interface_modes_refuse_a_part_its_interface_does_not_restrain(mon
     # at omega^2 = 0 up to round-off (observed |lam_0| ~ 2e-8 against a scale of 7e8 (rad/s)^2), and the guard
     # must refuse the part whichever sign the solver's round-off takes (a solver returning |lam| is one
     # whose round-off comes out positive)
-    import flexlv.cms.common as common
+    from flexlv.cms import common
     true_dense = common.dense_modes
     if solver_sign == "positive round-off":
-        monkeypatch.setattr(common, "dense_modes", lambda K, M: (lambda lv: (np.abs(lv[0]), lv[1]))(true_dense(K, M)))
+        def positive(K, M):
+            lam, vec = true_dense(K, M)
+            return np.abs(lam), vec
+
+        monkeypatch.setattr(common, "dense_modes", positive)
     pf = PartsFE(flexlv.paper_vehicle())
     comp, J = pf.components[0], pf.interface_dofs(0)
     boundary = np.asarray(subset)
@@ -217,14 +221,14 @@ def test_fixed_interface_modes_refuse_a_part_its_interface_does_not_restrain(mon
     assert np.linalg.matrix_rank(K, tol=1e-9 * np.abs(K).max()) < internal.size   # a rigid motion is left
     with pytest.raises(FlexlvError, match="part 'booster1' is not restrained by its interface DoFs"):
         common.fixed_interface_modes(comp, boundary, 5)
-    internal, lam, Phi, Psi = common.fixed_interface_modes(comp, J, 5)   # the real joint restrains it
+    internal, lam, _Phi, _Psi = common.fixed_interface_modes(comp, J, 5)   # the real joint restrains it
     assert lam[0] > 1e3
 
 
 def test_fixed_interface_modes_check_the_first_modes_residual(monkeypatch):
     # fault injection: a solver whose first eigenvalue is 1 % off (its mode shape exact, so still M-orthonormal
     # and ascending) must fail the residual check of mode 1: a fixed-interface part has no rigid mode to skip
-    import flexlv.cms.common as common
+    from flexlv.cms import common
     true_dense = common.dense_modes
 
     def off(K, M):
@@ -344,7 +348,7 @@ def test_free_free_modes_of_a_large_part_refuse_a_solver_that_skips_a_mode(monke
     # eigenvalue, which needs the one extra mode asked of the solver
     import dataclasses
 
-    import flexlv.cms.common as common
+    from flexlv.cms import common
     v = flexlv.paper_vehicle()
     fine = dataclasses.replace(v, parts=tuple(dataclasses.replace(p, n_elements=385) if p.name == "core" else p
                                               for p in v.parts))
@@ -424,7 +428,7 @@ def test_residual_flexibility_of_none_and_of_one_deleted_mode(booster_spectrum):
     # second route: with every mode kept the residual flexibility is zero; with one deleted it is that mode's
     # phi phi_J^T / lam (the top eigenpair of scipy's eigh; the sign of phi cancels)
     from flexlv.cms.common import component_free_modes, residual_flexibility
-    pf, comp, J, lam, Phi, _ = booster_spectrum
+    _pf, comp, J, lam, Phi, _ = booster_spectrum
     n = comp.n_dofs
     zero = residual_flexibility(comp, component_free_modes(comp, n), J)
     assert zero.shape == (n, J.size) and not zero.any()
@@ -479,7 +483,7 @@ def test_too_many_modes_leave_fewer_deleted_modes_than_interface_dofs(booster_sp
     # with the limit 32 (the second route: B Psi_d(32) is the last non-singular one, reciprocal condition 4e-2,
     # B Psi_d(33) has 4e-17).  Keeping 44 leaves 4: counted fine, refused by the spectrum.
     import flexlv.cms.double_compatible as dc
-    pf, comp, J, lam, Phi, bpsi = booster_spectrum
+    _pf, comp, _J, _lam, _Phi, bpsi = booster_spectrum
     rc = [np.linalg.eigvalsh(bpsi(k)) for k in (32, 33)]
     assert rc[0][0] / rc[0][-1] > 1e-2 and rc[1][0] / rc[1][-1] < 1e-12
     v = flexlv.paper_vehicle()
@@ -523,7 +527,7 @@ def test_refusal_reports_the_spectrum_and_the_largest_count(booster_spectrum, mo
     # m/N, reciprocal condition 0.294) and the largest count the same rule admits, from the second route's
     # spectra of every count (lambda_min(3) = 4.1e-11, lambda_min(4) = 6.1e-12): 3 for 2e-11, none for 1e-10
     import flexlv.cms.double_compatible as dc
-    pf, comp, J, lam, Phi, bpsi = booster_spectrum
+    _pf, comp, J, _lam, _Phi, bpsi = booster_spectrum
     ev = {k: np.linalg.eigvalsh(bpsi(k)) for k in range(3, comp.n_dofs - J.size + 1)}
     ok = [k for k, e in ev.items() if e[0] > floor and e[0] > 1e-12 * e[-1]]
     assert max(ok, default=0) == limit
@@ -561,7 +565,7 @@ def test_static_route_refusal_is_structural_with_the_dense_limit(booster_spectru
     # one mode above the limit: B Psi_d(33) is singular (second route: reciprocal condition 4e-17, largest
     # eigenvalue 8.5e-13 m/N, far above the static solve's error 4e-22 m/N), so the refusal must call it singular,
     # not lost in round-off, and the static route's limit is the dense route's 32
-    pf, comp, J, lam, Phi, bpsi = booster_spectrum
+    _pf, _comp, _J, _lam, _Phi, bpsi = booster_spectrum
     _static_route(monkeypatch)
     with pytest.raises(FlexlvError) as info:
         reduce(flexlv.paper_vehicle(), "double-compatible", keep={"booster1": 33})
@@ -589,8 +593,8 @@ def test_fixed_interface_modes_of_a_large_part_check_the_sparse_solution(fine_co
     # against the extra mode asked for, in a message naming the part; (b) a solver that returns no extra mode
     # (documented: it returns at most n - 1) gives the same modes, unchecked by Sturm; (c) a first eigenvalue 1 %
     # off (shape exact) fails the residual check of mode 1 (a held part has no rigid mode to skip)
-    import flexlv.cms.common as common
-    pf, comp, J = fine_core
+    from flexlv.cms import common
+    _pf, comp, J = fine_core
     true_sparse = common.sparse_lowest_modes
     ref = common.fixed_interface_modes(comp, J, 3)
 
@@ -610,7 +614,7 @@ def test_fixed_interface_modes_of_a_large_part_check_the_sparse_solution(fine_co
                                           r"skipped 1 mode"):
         common.fixed_interface_modes(comp, J, 3)
     monkeypatch.setattr(common, "sparse_lowest_modes", no_extra)
-    internal, lam, Phi, Psi = common.fixed_interface_modes(comp, J, 3)
+    _internal, lam, _Phi, _Psi = common.fixed_interface_modes(comp, J, 3)
     np.testing.assert_array_equal(lam, ref[1])
     monkeypatch.setattr(common, "sparse_lowest_modes", first_off)
     with pytest.raises(FlexlvError, match=r"fixed-interface modes of part 'core' .*: mode 1 \(omega\^2"):
