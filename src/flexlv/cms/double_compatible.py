@@ -49,11 +49,6 @@ def _spectrum(BPsi: np.ndarray) -> tuple[float, float]:
     return float(ev[0]), float(ev[-1])
 
 
-def _rcond(BPsi: np.ndarray) -> float:
-    lo, hi = _spectrum(BPsi)
-    return lo / hi if hi > 0 else 0.0
-
-
 def _admissible(BPsi: np.ndarray, noise: float = 0.0) -> bool:
     """B Psi_d is positive definite, reciprocal condition above SINGULAR_RCOND, smallest eigenvalue above noise.
 
