@@ -1,1 +1,241 @@
-"""Tests written to kill surviving mutants of ``flexlv.autopilot.margins`` (issue 16, docs/mutation.md)."""
+"""Tests written to kill surviving mutants of ``flexlv.autopilot.margins`` (issue 16, docs/mutation.md).
+
+Every test runs on small hand-built pitch plants (a rigid pitch mode and a few bending modes, theta = q-row
+residues chosen in the test), so that the references can be written out here: the loop
+``L = g (Kp + Kd s) P_theta A F`` as a python-control transfer function or evaluated term by term,
+``control.stability_margins`` of that loop (a second route to the crossings), the closed-loop poles, and the
+documented rules of :func:`margin_grid` and :func:`margins`.
+"""
+
+import dataclasses
+import importlib
+import json
+
+import control
+import numpy as np
+import pytest
+
+from flexlv import FlexlvError
+from flexlv.autopilot.actuator import Actuator
+from flexlv.autopilot.closed_loop import closed_loop_poles
+from flexlv.autopilot.design import Autopilot, DesignTargets
+from flexlv.autopilot.filters import FilterSection
+from flexlv.autopilot.loop_margins import StabilityMargins, loop_margins
+from flexlv.pitch_plant import PitchPlant
+from flexlv.plant import ModalPlant
+
+# the module, not the function of the same name that flexlv.autopilot exports
+M = importlib.import_module("flexlv.autopilot.margins")
+
+MU = 2.0                # control effectiveness (1/s^2 per rad); the rigid residue of theta per delta is -MU
+KP, KD = 2.25, 2.1      # Kp = wc^2, Kd = 2 zeta wc for wc = 1.5 rad/s, zeta = 0.7 (Kp != 1 on purpose)
+ACT = Actuator(bandwidth_rad_s=50.0, damping=0.7, delay_s=0.02)
+
+
+def plant(freqs=(), cs=(), res=(), labels=None) -> PitchPlant:
+    """Rigid pitch plus bending modes ``freqs`` (rad/s), damping coefficients ``cs`` (1/s), theta residues ``res``."""
+    n = 1 + len(freqs)
+    labels = labels or tuple(f"mode {k}" for k in range(n))
+    modal = ModalPlant(np.r_[0.0, freqs], np.r_[0.0, cs], np.r_[-MU, res].reshape(-1, 1), np.ones((3, n)),
+                       np.array([0, 1, 2]), 1, ("delta",), ("theta_s", "q_s", "accel"), tuple(labels), "hand")
+    return PitchPlant(modal, 0.0, MU, 0.0, 0.0)
+
+
+def autopilot(kp=KP, kd=KD, filters=(), actuator=ACT) -> Autopilot:
+    return Autopilot(kp, kd, -1.0 / MU, tuple(filters), actuator)
+
+
+def filter_tf(f: FilterSection) -> control.TransferFunction:
+    """The documented section, written out: notch zeta_z = zeta 10^(-depth/20), or w^2 / (s^2 + 2 zeta w s + w^2)."""
+    w = 2 * np.pi * f.freq_hz
+    den = [1.0, 2 * f.zeta * w, w * w]
+    if f.kind == "lowpass":
+        return control.tf([w * w], den)
+    return control.tf([1.0, 2 * f.zeta * 10 ** (-f.depth_db / 20) * w, w * w], den)
+
+
+def hand_loop(freqs=(), cs=(), res=(), kp=KP, kd=KD, filters=(), actuator=ACT) -> control.TransferFunction:
+    """L(s) = g (Kp + Kd s) P_theta(s) A(s) F(s), with g = -1/mu and P_q = s P_theta, as a transfer function."""
+    s = control.tf("s")
+    P = -MU / s**2
+    for w, c, r in zip(freqs, cs, res):
+        P = P + r / (s**2 + c * s + w**2)
+    wn, z = actuator.bandwidth_rad_s, actuator.damping
+    L = (-1.0 / MU) * (kp + kd * s) * P * (wn**2 / (s**2 + 2 * z * wn * s + wn**2))
+    if actuator.delay_s:
+        L = L * control.tf(*control.pade(actuator.delay_s, actuator.pade_order))
+    for f in filters:
+        L = L * filter_tf(f)
+    return L
+
+
+def hand_frf(omega, freqs=(), cs=(), res=(), kp=KP, kd=KD, actuator=ACT) -> np.ndarray:
+    """The same loop (no filter) evaluated term by term on the imaginary axis (for plants too big for a TF)."""
+    s = 1j * np.asarray(omega, dtype=float)
+    P = -MU / s**2 + sum(r / (s**2 + c * s + w**2) for w, c, r in zip(freqs, cs, res))
+    wn, z = actuator.bandwidth_rad_s, actuator.damping
+    num, den = control.pade(actuator.delay_s, actuator.pade_order)
+    A = wn**2 / (s**2 + 2 * z * wn * s + wn**2) * np.polyval(num, s) / np.polyval(den, s)
+    return (-1.0 / MU) * (kp + kd * s) * P * A
+
+
+def python_control_margins(L):
+    """(gain margins dB, phase crossovers, phase margins deg, gain crossovers), crossings in increasing frequency."""
+    gm, pm, _, wpc, wgc, _ = control.stability_margins(L, returnall=True)
+    gm, pm, wpc, wgc = (np.atleast_1d(np.asarray(x, float)) for x in (gm, pm, wpc, wgc))
+    keep = (wpc > 0) & np.isfinite(gm) & (gm > 0)
+    i, k = np.argsort(wpc[keep]), np.argsort(wgc)
+    return 20 * np.log10(gm[keep][i]), wpc[keep][i], pm[k], wgc[k]
+
+
+# plant A: two gain-stabilised bending modes, a low-pass, the delayed actuator; stable and meets the targets
+A_MODES = dict(freqs=(100.0, 300.0), cs=(2.0, 6.0), res=(0.5, 0.3))
+A_FILTERS = (FilterSection("lowpass", 8.0, zeta=0.7),)
+
+
+@pytest.fixture(scope="module")
+def plant_a():
+    p, ap = plant(**A_MODES), autopilot(filters=A_FILTERS)
+    return p, ap, M.margins(p, ap)
+
+
+def test_loop_transfer_and_frequency_response_are_the_hand_written_loop(plant_a):
+    p, ap, _ = plant_a
+    w = np.array([0.3, 1.5, 7.0, 99.0, 100.0, 310.0])
+    full, rigid = hand_loop(**A_MODES, filters=A_FILTERS), hand_loop(filters=A_FILTERS)
+    for got, ref in [(M.loop_transfer(p, ap)(1j * w), full(1j * w)),
+                     (M.loop_transfer(p, ap, rigid_only=True)(1j * w), rigid(1j * w)),
+                     (M.loop_frequency_response(p, ap, w), full(1j * w)),
+                     (M.loop_frequency_response(p, ap, w, rigid_only=True), rigid(1j * w))]:
+        assert np.allclose(got, ref, rtol=1e-9, atol=0)  # observed 3e-14
+    # the bending modes are really in the full loop: near the first mode it differs from the rigid one
+    assert abs(full(1j * 100.0) / rigid(1j * 100.0) - 1) > 0.1
+
+
+def test_rigid_and_full_margins_are_python_controls(plant_a):
+    _, _, rep = plant_a
+    gms, wpc, pms, wgc = python_control_margins(hand_loop(filters=A_FILTERS))
+    assert wgc.size == 1 and wpc.size >= 1
+    r = rep.rigid_only
+    assert r.phase_margin_deg == pytest.approx(pms[0], abs=1e-6)      # observed 1e-9 deg
+    assert r.crossover_rad_s == pytest.approx(wgc[0], rel=1e-8)
+    assert r.delay_margin_s == pytest.approx(np.radians(pms[0]) / wgc[0], rel=1e-8)
+    assert r.gain_margin_db == pytest.approx(gms.min(), abs=1e-6)
+    # full loop: the crossings below half the first bending frequency (50 rad/s) of the loop with the modes
+    gms, wpc, pms, wgc = python_control_margins(hand_loop(**A_MODES, filters=A_FILTERS))
+    f = rep.full_loop
+    assert wgc[wgc < 50].size == 1
+    assert f.phase_margin_deg == pytest.approx(pms[0], abs=1e-6)
+    assert f.gain_margin_db == pytest.approx(gms[(wpc > wgc[0]) & (wpc < 50)].min(), abs=1e-6)
+    assert rep.closed_loop_stable is True and rep.targets_met is True
+
+
+def test_the_smallest_phase_margin_of_several_crossovers_and_no_delay_margin_when_negative():
+    # a resonant low-pass (zeta 0.05 at 1 Hz) lifts |L| above 1 again: three gain crossovers, the last one unstable
+    filt = (FilterSection("lowpass", 1.0, zeta=0.05),)
+    rep = M.margins(plant(), autopilot(filters=filt))
+    gms, wpc, pms, wgc = python_control_margins(hand_loop(filters=filt))
+    assert wgc.size == 3 and np.argmin(pms) == 2 and pms.min() < 0
+    r = rep.rigid_only
+    assert r.phase_margin_deg == pytest.approx(pms.min(), abs=1e-6)   # observed 2e-9 deg
+    assert r.crossover_rad_s == pytest.approx(wgc[2], rel=1e-8)
+    assert r.delay_margin_s == 0.0            # no delay margin of an unstable crossing
+    assert r.gain_margin_db == pytest.approx(gms[wpc > wgc[-1]].min(), abs=1e-6)
+    assert rep.full_loop == rep.rigid_only and rep.modes == ()   # no bending mode: the same loop, every band
+    assert rep.closed_loop_stable is False and rep.max_pole_real > 0
+    assert np.sum(closed_loop_poles(plant(), autopilot(filters=filt)).real > 0) > 0
+
+
+def test_a_phase_margin_below_one_degree_still_has_its_delay_margin():
+    rep = M.margins(plant(), autopilot(kd=0.125))
+    _, _, pms, wgc = python_control_margins(hand_loop(kd=0.125))
+    r = rep.rigid_only
+    assert 0 < pms[0] < 1
+    assert r.phase_margin_deg == pytest.approx(pms[0], abs=1e-6)
+    assert r.delay_margin_s == pytest.approx(np.radians(pms[0]) / wgc[0], rel=1e-6)
+    assert r.delay_margin_s > 0
+
+
+def test_a_loop_without_attitude_feedback_is_not_asymptotically_stable():
+    # Kp = 0: the attitude is not fed back, the closed loop keeps the pole at s = 0 (a zero column of A)
+    p, ap = plant(), autopilot(kp=0.0, kd=1.0)
+    rep = M.margins(p, ap)
+    assert np.min(np.abs(closed_loop_poles(p, ap))) < 1e-12
+    assert abs(rep.max_pole_real) < 1e-12
+    assert rep.closed_loop_stable is False
+    t = DesignTargets()
+    f = rep.full_loop      # every margin target is met, yet the verdict must be "not met"
+    assert f.gain_margin_db >= t.gain_margin_db and f.phase_margin_deg >= t.phase_margin_deg
+    assert f.delay_margin_s >= t.delay_margin_s
+    assert rep.targets_met is False
+
+
+def test_targets_met_needs_every_target_and_a_target_equal_to_the_margin_is_met(plant_a):
+    p, ap, rep = plant_a
+    f = rep.full_loop
+    assert np.isfinite(f.gain_margin_db) and all(m.stabilised_by == "gain" for m in rep.modes)
+    least_bending = min(-m.loop_gain_db for m in rep.modes)
+    edge = DesignTargets(gain_margin_db=f.gain_margin_db, phase_margin_deg=f.phase_margin_deg,
+                         delay_margin_s=f.delay_margin_s, bending_gain_margin_db=least_bending)
+    at_edge = M.margins(p, ap, edge)
+    assert at_edge.targets_met is True and at_edge.targets == edge
+    assert all(m.meets_target is True for m in at_edge.modes)
+    for change in (dict(gain_margin_db=f.gain_margin_db + 0.01), dict(phase_margin_deg=f.phase_margin_deg + 0.01),
+                   dict(delay_margin_s=f.delay_margin_s * 1.001), dict(bending_gain_margin_db=least_bending + 0.01)):
+        assert M.margins(p, ap, dataclasses.replace(edge, **change)).targets_met is False, change
+
+
+def test_the_report_carries_its_targets_and_the_full_loops_crossings(plant_a):
+    p, ap, rep = plant_a
+    assert rep.targets == DesignTargets() and isinstance(rep.targets_met, bool)
+    assert isinstance(rep.loop, StabilityMargins)
+    # second route: loop_margins of the state-space loop, on its own grid (no grid given to margins)
+    ref = loop_margins(M.loop_transfer(p, ap))
+    assert np.array_equal(rep.loop.frequency_response[0], ref.frequency_response[0])
+    assert rep.loop.phase_margins == ref.phase_margins and rep.loop.gain_margins == ref.gain_margins
+
+
+def test_a_given_grid_is_the_one_the_margins_are_read_on(plant_a):
+    p, ap, _ = plant_a
+    w = np.logspace(-2, 3.5, 2500)
+    rep = M.margins(p, ap, omega=w)
+    grid = rep.loop.frequency_response[0]
+    assert np.all(np.isin(w, grid))           # loop_margins only inserts points into a given grid
+    assert np.array_equal(grid, loop_margins(M.loop_transfer(p, ap), w).frequency_response[0])
+    # and the bending modes' peaks are read on it: the first mode's peak is the largest |L| of the grid in its band
+    L = hand_frf(w, **A_MODES) * filter_tf(A_FILTERS[0])(1j * w)
+    band = (w >= 100 - 15) & (w <= 100 + 15)
+    assert rep.modes[0].loop_gain_db == pytest.approx(20 * np.log10(np.abs(L[band]).max()), abs=1e-9)
+
+
+def test_a_given_grid_without_the_rigid_crossover_is_refused_naming_the_rigid_loop(plant_a):
+    p, ap, _ = plant_a
+    with pytest.raises(FlexlvError, match="the rigid-body loop has no gain crossover"):
+        M.margins(p, ap, omega=np.logspace(1, 3.5, 800))
+
+
+def test_a_crossover_above_half_the_first_bending_frequency_is_refused_naming_the_band():
+    # the rigid loop crosses over at 2.33 rad/s; a weakly coupled mode at 3 rad/s puts the band's top at 1.5 rad/s
+    p = plant((3.0,), (0.06,), (1e-6,))
+    with pytest.raises(FlexlvError, match="the full loop below half the first bending frequency has no gain"):
+        M.margins(p, autopilot())
+
+
+def test_an_undamped_bending_mode_is_refused_also_when_it_is_not_the_last():
+    p = plant((20.0, 60.0), (0.0, 0.6), (0.5, 0.3))
+    with pytest.raises(FlexlvError, match="undamped"):
+        M.margins(p, autopilot())
+
+
+def test_the_default_grid_reaches_1_5_times_the_bending_band_and_refuses_a_filter_at_or_above_its_top():
+    p = plant()
+    wide = DesignTargets(bending_max_hz=200.0)          # grid to max(200, 1.5 x 200) = 300 Hz
+    M.margins(p, autopilot(filters=(FilterSection("lowpass", 250.0),)), wide)
+    with pytest.raises(FlexlvError, match="above the analysis grid"):
+        M.margins(p, autopilot(filters=(FilterSection("lowpass", 400.0),)), wide)
+    M.margins(p, autopilot(filters=(FilterSection("lowpass", 150.0),)))            # default grid: to 200 Hz
+    with pytest.raises(FlexlvError, match="above the analysis grid"):
+        M.margins(p, autopilot(filters=(FilterSection("lowpass", 200.5),)))
+    w = np.linspace(0.01, 2 * np.pi * 150.0, 3000)        # a filter exactly at a given grid's top is refused too
+    with pytest.raises(FlexlvError, match="above the analysis grid"):
+        M.margins(p, autopilot(filters=(FilterSection("lowpass", 150.0),)), omega=w)
