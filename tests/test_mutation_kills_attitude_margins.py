@@ -239,3 +239,138 @@ def test_the_default_grid_reaches_1_5_times_the_bending_band_and_refuses_a_filte
     w = np.linspace(0.01, 2 * np.pi * 150.0, 3000)        # a filter exactly at a given grid's top is refused too
     with pytest.raises(FlexlvError, match="above the analysis grid"):
         M.margins(p, autopilot(filters=(FilterSection("lowpass", 150.0),)), omega=w)
+
+
+# plant B, read on a given grid: one strongly coupled mode at 20 rad/s (|L| = 8.3 dB at resonance, gain crossovers
+# xa = 19.46 and xb = 20.44 rad/s) and weakly coupled modes (residue 1e-9, invisible in L) placed so that each band
+# rule matters: the peak at a band's lower edge (7 rad/s) or upper edge (15 rad/s, on the 20 rad/s mode's flank),
+# a band inside xa..xb holding no crossover (its edges 0.5 half-width short of xa and xb), a band whose peak is
+# 0.5 dB, a damping ratio of 1e-8 (half-width floor 1e-6 omega), a mode exactly at bending_max_hz and one above it
+# listed before lower ones.
+WEAK = 1e-9
+B_BMAX_HZ = 5.0
+
+
+@pytest.fixture(scope="module")
+def plant_b():
+    from scipy.optimize import brentq
+    strong = dict(freqs=(20.0,), cs=(0.4,), res=(1.0,))
+    _, _, pms, wgc = python_control_margins(hand_loop(**strong))
+    assert wgc.size == 3
+    xa, xb = wgc[1], wgc[2]
+    w_in, half_in = 0.5 * (xa + xb), (xb - xa) / 2 / 15.5
+    w_half_db = brentq(lambda x: abs(hand_loop(**strong)(1j * x)) - 10 ** (0.5 / 20), 20.0, xb)  # |L| = 0.5 dB
+    half_05 = (xb - w_half_db) / 15
+    freqs = (7.0, 15.0, 20.0, w_in, 40.0, xb, 25.0, 2 * np.pi * B_BMAX_HZ)
+    cs = (2 * 0.04 * 7.0, 2 * 0.01 * 15.0, 0.4, 2 * half_in, 0.8, 2 * half_05, 2 * 1e-8 * 25.0, 0.2)
+    res = (WEAK, WEAK, 1.0, WEAK, WEAK, WEAK, WEAK, WEAK)
+    half = [max(c / 2, 1e-6 * w) for w, c in zip(freqs, cs)]
+    # a log grid plus every band's two edges (the 1e-8 mode gets only its edges)
+    grid = np.unique(np.r_[np.logspace(-2, 3, 4000), [w + k * 15 * h for w, h in zip(freqs, half) for k in (-1, 1)]])
+    p, ap, t = plant(freqs, cs, res), autopilot(), DesignTargets(bending_max_hz=B_BMAX_HZ)
+    modes = dict(freqs=freqs, cs=cs, res=res)
+    return dict(p=p, ap=ap, grid=grid, half=half, modes=modes, targets=t, crossings=(wgc, pms),
+                rep=M.margins(p, ap, t, omega=grid))
+
+
+def expected_modes(b, targets):
+    """Per bending mode up to bending_max_hz, by the documented rules, from the hand-written L and crossings."""
+    grid, (wgc, pms) = b["grid"], b["crossings"]
+    mag = np.abs(hand_frf(grid, **b["modes"]))
+    out = []
+    for k, (w, h) in enumerate(zip(b["modes"]["freqs"], b["half"])):
+        if w > 2 * np.pi * targets.bending_max_hz:
+            continue
+        lo, hi = w - 15 * h, w + 15 * h
+        peak = 20 * np.log10(mag[(grid >= lo) & (grid <= hi)].max())
+        if peak < 0:
+            out.append((f"mode {k + 1}", w / (2 * np.pi), "gain", peak, None, bool(-peak >= targets.bending_gain_margin_db)))
+        else:
+            inside = np.abs(pms[(wgc >= lo) & (wgc <= hi)])
+            pm = float(inside.min()) if inside.size else 0.0
+            out.append((f"mode {k + 1}", w / (2 * np.pi), "phase", peak, pm, bool(pm >= targets.bending_phase_margin_deg)))
+    return out
+
+
+def check_modes(got, want):
+    assert [m.label for m in got] == [w[0] for w in want]
+    for m, (label, f, by, peak, pm, meets) in zip(got, want):
+        assert m.freq_hz == pytest.approx(f, rel=1e-12) and m.stabilised_by == by, label
+        assert m.loop_gain_db == pytest.approx(peak, abs=1e-6), label        # observed 2e-12 dB
+        if pm is None:
+            assert m.phase_margin_deg is None, label
+        else:
+            assert m.phase_margin_deg == pytest.approx(pm, abs=1e-4), label  # observed 1.1e-5 deg (the weak modes)
+        assert m.meets_target is meets, label
+
+
+def test_bending_mode_margins_follow_the_band_rules(plant_b):
+    want = expected_modes(plant_b, plant_b["targets"])
+    # the cases the plant was built for
+    assert [w[2] for w in want] == ["gain", "gain", "phase", "phase", "phase", "gain", "gain"]
+    assert want[3][4] == 0.0 and 0 < want[4][3] < 1 and "mode 5" not in [w[0] for w in want]
+    check_modes(plant_b["rep"].modes, want)
+
+
+def test_a_bending_target_equal_to_the_margin_is_met(plant_b):
+    b = plant_b
+    gain_mode, phase_mode = b["rep"].modes[5], b["rep"].modes[2]
+    t = dataclasses.replace(b["targets"], bending_gain_margin_db=-gain_mode.loop_gain_db,
+                            bending_phase_margin_deg=phase_mode.phase_margin_deg)
+    rep = M.margins(b["p"], b["ap"], t, omega=b["grid"])
+    assert rep.modes[5].meets_target is True and rep.modes[2].meets_target is True
+    for m, m0 in zip(rep.modes, b["rep"].modes):
+        assert dataclasses.replace(m, meets_target=None) == dataclasses.replace(m0, meets_target=None)
+        assert m.meets_target is (-m.loop_gain_db >= t.bending_gain_margin_db if m.stabilised_by == "gain"
+                                  else m.phase_margin_deg >= t.bending_phase_margin_deg)
+    assert [m.meets_target for m in rep.modes] == [False, False, True, False, True, True, True]
+
+
+def test_report_json_keys_are_the_field_names_and_round_trip(plant_b):
+    rep = plant_b["rep"]
+    d = json.loads(json.dumps(rep.to_json()))
+    names = [f.name for f in dataclasses.fields(rep) if f.name != "targets"]
+    assert list(d) == names
+    assert M.LoopMargins(**d["rigid_only"]) == rep.rigid_only and M.LoopMargins(**d["full_loop"]) == rep.full_loop
+    assert tuple(M.BendingModeMargin(**m) for m in d["modes"]) == rep.modes
+    assert [list(m) for m in d["modes"]] == [[f.name for f in dataclasses.fields(M.BendingModeMargin)]] * len(d["modes"])
+    assert (d["closed_loop_stable"], d["max_pole_real"], d["targets_met"]) == \
+        (rep.closed_loop_stable, rep.max_pole_real, rep.targets_met)
+    assert d["loop"] == json.loads(json.dumps(rep.loop.to_json()))
+    # without the crossings the key is absent, the rest unchanged
+    bare = dataclasses.replace(rep, loop=None).to_json()
+    assert "loop" not in bare and bare == {k: v for k, v in rep.to_json().items() if k != "loop"}
+
+
+def test_margin_grid_is_the_documented_log_grid_plus_a_cluster_at_every_mode_below_the_top():
+    assert np.array_equal(M.margin_grid(plant()), np.logspace(-3, np.log10(2 * np.pi * 200.0), 4000))
+    fmax = 50.0
+    top = 2 * np.pi * fmax
+    # 1.875 rad/s, c = 0.25: its cluster reaches 0 exactly (dropped: positive frequencies only); 377 rad/s is above
+    # the top and listed before lower modes; 40 rad/s has zeta 1e-8 (half-width floor 1e-6 omega); one mode at the top
+    freqs = (1.875, 100.0, 1.2 * top, 40.0, top)
+    cs = (0.25, 2.0, 1.0, 2 * 1e-8 * 40.0, 3.0)
+    w = M.margin_grid(plant(freqs, cs, (1.0,) * 5), fmax_hz=fmax)
+    parts = [np.logspace(-3, np.log10(top), 4000)]
+    parts += [wi + max(ci / 2, 1e-6 * wi) * np.linspace(-15, 15, 161) for wi, ci in zip(freqs, cs) if wi <= top]
+    ref = np.unique(np.concatenate(parts))
+    assert ref[0] == 0.0 and len(parts) == 5
+    assert np.array_equal(w, ref[ref > 0])
+    assert w.min() == 1e-3
+
+
+def test_nyquist_count_uses_the_given_grid_and_the_tail_beyond_it():
+    fast = Actuator(bandwidth_rad_s=1e4, damping=0.7, delay_s=0.0)
+    # a strongly coupled mode at 400 Hz, zeta 0.001, destabilises the loop; the default grid (to 200 Hz, then 400
+    # points per 3 decades) steps over its resonance, a grid clustered on it does not
+    wi = 2 * np.pi * 400.0
+    p, ap = plant((wi,), (2 * 0.001 * wi,), (50.0,)), autopilot(actuator=fast)
+    n_rhp = int(np.sum(closed_loop_poles(p, ap).real > 0))
+    assert n_rhp == 2
+    fine = np.unique(np.r_[np.logspace(-3, 5, 4000), wi * (1 + 0.001 * np.linspace(-30, 30, 601))])
+    assert M.nyquist_unstable_poles(p, ap, fine) == n_rhp
+    # a mode at 300 Hz, zeta 0.02, above a given grid that stops at 200 Hz: only the contour's tail sees it
+    wi = 2 * np.pi * 300.0
+    p, ap = plant((wi,), (2 * 0.02 * wi,), (500.0,)), autopilot(actuator=fast)
+    assert int(np.sum(closed_loop_poles(p, ap).real > 0)) == 2
+    assert M.nyquist_unstable_poles(p, ap, np.logspace(-3, np.log10(2 * np.pi * 200.0), 3000)) == 2
