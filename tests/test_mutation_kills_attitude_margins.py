@@ -89,7 +89,7 @@ def python_control_margins(L):
 
 
 # plant A: two gain-stabilised bending modes, a low-pass, the delayed actuator; stable and meets the targets
-A_MODES = dict(freqs=(100.0, 300.0), cs=(2.0, 6.0), res=(0.5, 0.3))
+A_MODES = {"freqs": (100.0, 300.0), "cs": (2.0, 6.0), "res": (0.5, 0.3)}
 A_FILTERS = (FilterSection("lowpass", 8.0, zeta=0.7),)
 
 
@@ -107,7 +107,7 @@ def test_loop_transfer_and_frequency_response_are_the_hand_written_loop(plant_a)
                      (M.loop_transfer(p, ap, rigid_only=True)(1j * w), rigid(1j * w)),
                      (M.loop_frequency_response(p, ap, w), full(1j * w)),
                      (M.loop_frequency_response(p, ap, w, rigid_only=True), rigid(1j * w))]:
-        assert np.allclose(got, ref, rtol=1e-9, atol=0)  # observed 3e-14
+        assert np.allclose(got, ref, rtol=1e-10, atol=0)  # round-off: observed 2.6e-12
     # the bending modes are really in the full loop: near the first mode it differs from the rigid one
     assert abs(full(1j * 100.0) / rigid(1j * 100.0) - 1) > 0.1
 
@@ -117,16 +117,18 @@ def test_rigid_and_full_margins_are_python_controls(plant_a):
     gms, wpc, pms, wgc = python_control_margins(hand_loop(filters=A_FILTERS))
     assert wgc.size == 1 and wpc.size >= 1
     r = rep.rigid_only
-    assert r.phase_margin_deg == pytest.approx(pms[0], abs=1e-6)      # observed 1e-9 deg
-    assert r.crossover_rad_s == pytest.approx(wgc[0], rel=1e-8)
-    assert r.delay_margin_s == pytest.approx(np.radians(pms[0]) / wgc[0], rel=1e-8)
-    assert r.gain_margin_db == pytest.approx(gms.min(), abs=1e-6)
+    # two root finders on the same loop agree to round-off (observed: pm 6e-14 deg, wc 2e-15, dm 2e-15, gm 3e-14 dB);
+    # the tolerances are ~100 x that, to stay independent of the BLAS build
+    assert r.phase_margin_deg == pytest.approx(pms[0], abs=1e-10)
+    assert r.crossover_rad_s == pytest.approx(wgc[0], rel=1e-12)
+    assert r.delay_margin_s == pytest.approx(np.radians(pms[0]) / wgc[0], rel=1e-12)
+    assert r.gain_margin_db == pytest.approx(gms.min(), abs=1e-10)
     # full loop: the crossings below half the first bending frequency (50 rad/s) of the loop with the modes
     gms, wpc, pms, wgc = python_control_margins(hand_loop(**A_MODES, filters=A_FILTERS))
     f = rep.full_loop
     assert wgc[wgc < 50].size == 1
-    assert f.phase_margin_deg == pytest.approx(pms[0], abs=1e-6)
-    assert f.gain_margin_db == pytest.approx(gms[(wpc > wgc[0]) & (wpc < 50)].min(), abs=1e-6)
+    assert f.phase_margin_deg == pytest.approx(pms[0], abs=1e-10)                    # observed 6e-14 deg
+    assert f.gain_margin_db == pytest.approx(gms[(wpc > wgc[0]) & (wpc < 50)].min(), abs=1e-10)  # observed 4e-15
     assert rep.closed_loop_stable is True and rep.targets_met is True
 
 
@@ -137,10 +139,10 @@ def test_the_smallest_phase_margin_of_several_crossovers_and_no_delay_margin_whe
     gms, wpc, pms, wgc = python_control_margins(hand_loop(filters=filt))
     assert wgc.size == 3 and np.argmin(pms) == 2 and pms.min() < 0
     r = rep.rigid_only
-    assert r.phase_margin_deg == pytest.approx(pms.min(), abs=1e-6)   # observed 2e-9 deg
-    assert r.crossover_rad_s == pytest.approx(wgc[2], rel=1e-8)
+    assert r.phase_margin_deg == pytest.approx(pms.min(), abs=1e-10)  # round-off: observed 5e-13 deg
+    assert r.crossover_rad_s == pytest.approx(wgc[2], rel=1e-12)       # observed 3e-15
     assert r.delay_margin_s == 0.0            # no delay margin of an unstable crossing
-    assert r.gain_margin_db == pytest.approx(gms[wpc > wgc[-1]].min(), abs=1e-6)
+    assert r.gain_margin_db == pytest.approx(gms[wpc > wgc[-1]].min(), abs=1e-10)  # observed 5e-12 dB
     assert rep.full_loop == rep.rigid_only and rep.modes == ()   # no bending mode: the same loop, every band
     assert rep.closed_loop_stable is False and rep.max_pole_real > 0
     assert np.sum(closed_loop_poles(plant(), autopilot(filters=filt)).real > 0) > 0
@@ -151,8 +153,8 @@ def test_a_phase_margin_below_one_degree_still_has_its_delay_margin():
     _, _, pms, wgc = python_control_margins(hand_loop(kd=0.125))
     r = rep.rigid_only
     assert 0 < pms[0] < 1
-    assert r.phase_margin_deg == pytest.approx(pms[0], abs=1e-6)
-    assert r.delay_margin_s == pytest.approx(np.radians(pms[0]) / wgc[0], rel=1e-6)
+    assert r.phase_margin_deg == pytest.approx(pms[0], abs=1e-10)                  # observed 3e-14 deg (of 0.64)
+    assert r.delay_margin_s == pytest.approx(np.radians(pms[0]) / wgc[0], rel=1e-12)  # observed 5e-14
     assert r.delay_margin_s > 0
 
 
@@ -160,7 +162,7 @@ def test_a_loop_without_attitude_feedback_is_not_asymptotically_stable():
     # Kp = 0: the attitude is not fed back, the closed loop keeps the pole at s = 0 (a zero column of A)
     p, ap = plant(), autopilot(kp=0.0, kd=1.0)
     rep = M.margins(p, ap)
-    assert np.min(np.abs(closed_loop_poles(p, ap))) < 1e-12
+    assert np.min(np.abs(closed_loop_poles(p, ap))) < 1e-12   # observed 0.0
     assert abs(rep.max_pole_real) < 1e-12
     assert rep.closed_loop_stable is False
     t = DesignTargets()
@@ -180,8 +182,8 @@ def test_targets_met_needs_every_target_and_a_target_equal_to_the_margin_is_met(
     at_edge = M.margins(p, ap, edge)
     assert at_edge.targets_met is True and at_edge.targets == edge
     assert all(m.meets_target is True for m in at_edge.modes)
-    for change in (dict(gain_margin_db=f.gain_margin_db + 0.01), dict(phase_margin_deg=f.phase_margin_deg + 0.01),
-                   dict(delay_margin_s=f.delay_margin_s * 1.001), dict(bending_gain_margin_db=least_bending + 0.01)):
+    for change in ({"gain_margin_db": f.gain_margin_db + 0.01}, {"phase_margin_deg": f.phase_margin_deg + 0.01},
+                   {"delay_margin_s": f.delay_margin_s * 1.001}, {"bending_gain_margin_db": least_bending + 0.01}):
         assert M.margins(p, ap, dataclasses.replace(edge, **change)).targets_met is False, change
 
 
@@ -254,7 +256,7 @@ B_BMAX_HZ = 5.0
 @pytest.fixture(scope="module")
 def plant_b():
     from scipy.optimize import brentq
-    strong = dict(freqs=(20.0,), cs=(0.4,), res=(1.0,))
+    strong = {"freqs": (20.0,), "cs": (0.4,), "res": (1.0,)}
     _, _, pms, wgc = python_control_margins(hand_loop(**strong))
     assert wgc.size == 3
     xa, xb = wgc[1], wgc[2]
@@ -268,9 +270,9 @@ def plant_b():
     # a log grid plus every band's two edges (the 1e-8 mode gets only its edges)
     grid = np.unique(np.r_[np.logspace(-2, 3, 4000), [w + k * 15 * h for w, h in zip(freqs, half) for k in (-1, 1)]])
     p, ap, t = plant(freqs, cs, res), autopilot(), DesignTargets(bending_max_hz=B_BMAX_HZ)
-    modes = dict(freqs=freqs, cs=cs, res=res)
-    return dict(p=p, ap=ap, grid=grid, half=half, modes=modes, targets=t, crossings=(wgc, pms),
-                rep=M.margins(p, ap, t, omega=grid))
+    modes = {"freqs": freqs, "cs": cs, "res": res}
+    return {"p": p, "ap": ap, "grid": grid, "half": half, "modes": modes, "targets": t, "crossings": (wgc, pms),
+                "rep": M.margins(p, ap, t, omega=grid)}
 
 
 def expected_modes(b, targets):
@@ -296,7 +298,7 @@ def check_modes(got, want):
     assert [m.label for m in got] == [w[0] for w in want]
     for m, (label, f, by, peak, pm, meets) in zip(got, want):
         assert m.freq_hz == pytest.approx(f, rel=1e-12) and m.stabilised_by == by, label
-        assert m.loop_gain_db == pytest.approx(peak, abs=1e-6), label        # observed 2e-12 dB
+        assert m.loop_gain_db == pytest.approx(peak, abs=1e-12), label       # round-off: observed 7e-15 dB
         if pm is None:
             assert m.phase_margin_deg is None, label
         else:
