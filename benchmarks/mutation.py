@@ -267,10 +267,25 @@ def source_file(mutant: str) -> str:
     return path + ".py" if (ROOT / (path + ".py")).exists() else path + "/__init__.py"
 
 
-def diff_of(work: Path, mutant: str) -> str:
-    out = subprocess.run([MUTMUT, "show", mutant], check=False, cwd=work,
-                         capture_output=True, text=True).stdout
-    return "\n".join(out.splitlines()[1:])  # drop mutmut's "# name: status" header
+_DIFFS_SCRIPT = """
+import json, sys
+import mutmut.__main__ as m
+names = json.load(sys.stdin)
+json.dump({n: m.get_diff_for_mutant(n) for n in names}, sys.stdout)
+"""
+
+
+def diffs_of(work: Path, mutants: list[str]) -> dict[str, str]:
+    """mutmut's diff of each mutant (the one mutated function), computed in one process.
+
+    ``mutmut show`` per mutant starts a process each time (about 2 s under load: 14 min for 428 survivors);
+    one process calling the same mutmut function takes seconds.
+    """
+    if not mutants:
+        return {}
+    out = subprocess.run([sys.executable, "-c", _DIFFS_SCRIPT], input=json.dumps(mutants), cwd=work,
+                         capture_output=True, text=True, check=True).stdout
+    return json.loads(out)
 
 
 def line_of(path: str, mutant: str, diff: str) -> int | None:
@@ -323,7 +338,12 @@ def main(argv=None) -> int:
             seconds = run_mutmut(work, args.max_children)
         status = statuses(work)
         equivalent = equivalents()
-        rechecked: dict[str, str] = {}
+        # kills recorded by earlier rechecks count in every report, with or without --recheck
+        recorded = json.loads((work / RECHECK_FILE).read_text()) if (work / RECHECK_FILE).exists() else {}
+        rechecked: dict[str, str] = {m: v for m, v in recorded.items()
+                                     if status.get(m) in SURVIVED or status.get(m) in NO_TESTS}
+        for mutant in rechecked:
+            status[mutant] = "killed on recheck"
         if args.recheck:
             wanted = {n.strip() for n in args.names.split(",") if n.strip()}
             unknown = sorted(wanted - set(status))
@@ -336,15 +356,16 @@ def main(argv=None) -> int:
             if missing:
                 raise MutationError(f"benchmarks/mutation.py MODULES names missing test files: {', '.join(missing)}")
             print(f"rechecking {len(candidates)} survivors against {' '.join(tests)}", flush=True)
-            rechecked = recheck(work, candidates, tests, args.max_children)
+            rechecked.update(recheck(work, candidates, tests, args.max_children))
             for mutant in rechecked:
                 status[mutant] = "killed on recheck"
         survivors = []
-        for mutant, st in sorted(status.items()):
-            if st in KILLED or st in NOT_CHECKED:
-                continue
+        kept = [m for m, st in sorted(status.items()) if st not in KILLED and st not in NOT_CHECKED]
+        diffs = diffs_of(work, kept)
+        for mutant in kept:
+            st = status[mutant]
             path = source_file(mutant)
-            diff = diff_of(work, mutant)
+            diff = diffs[mutant]
             survivors.append({"mutant": mutant, "module": module_of(path), "file": path,
                               "line": line_of(path, mutant, diff), "status": st,
                               "equivalent": equivalent.get(mutant), "diff": diff})
