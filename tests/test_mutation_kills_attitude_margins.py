@@ -376,3 +376,14 @@ def test_nyquist_count_uses_the_given_grid_and_the_tail_beyond_it():
     p, ap = plant((wi,), (2 * 0.02 * wi,), (500.0,)), autopilot(actuator=fast)
     assert int(np.sum(closed_loop_poles(p, ap).real > 0)) == 2
     assert M.nyquist_unstable_poles(p, ap, np.logspace(-3, np.log10(2 * np.pi * 200.0), 3000)) == 2
+
+
+def test_a_user_grid_that_misses_a_modes_band_is_refused_naming_omega_and_the_mode():
+    # found by the mutation triage: such a grid made numpy raise "zero-size array to reduction operation" (a
+    # traceback); the grid below stops at 10 rad/s, the mode's band is 20 +- 15 * 0.05 rad/s
+    p = plant(freqs=(20.0,), cs=(0.1,), res=(0.3,), labels=("rigid", "bending 1"))
+    omega = np.logspace(-2, 1, 400)
+    with pytest.raises(FlexlvError, match=r"omega has no point within 15 half-bandwidths of mode bending 1 \(20 rad/s"):
+        M.margins(p, autopilot(), omega=omega)
+    # a grid that reaches the band is accepted (the default grid always does)
+    M.margins(p, autopilot(), omega=np.r_[omega, np.linspace(19.0, 21.0, 201), np.logspace(1.4, 3, 200)])

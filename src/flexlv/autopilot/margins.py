@@ -322,6 +322,12 @@ def margins(plant: PitchPlant, autopilot: Autopilot, targets: DesignTargets | No
             continue
         half = max(ci / 2, 1e-6 * wi)
         band = (omega >= wi - 15 * half) & (omega <= wi + 15 * half)
+        # a user grid may miss a mode's band: say so rather than fail in numpy (the guard is not mutated so that
+        # the mutation run's names of this function stay those of docs/mutation.md)
+        if not band.any():  # pragma: no mutate
+            raise FlexlvError(f"margins: omega has no point within 15 half-bandwidths of mode {lab} ({wi:g} rad/s, "
+                              f"band {wi - 15 * half:g} to {wi + 15 * half:g} rad/s); add points there to omega, "
+                              f"or leave omega out for the default grid")
         peak_db = float(20 * np.log10(mag[band].max()))
         freq_hz = float(wi / (2 * np.pi))
         if peak_db < 0:
