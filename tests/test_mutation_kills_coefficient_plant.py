@@ -20,8 +20,12 @@ import numpy as np
 import pytest
 
 import flexlv
-from flexlv.coefficient_plant import BendingModeCoefficients, PitchCoefficients, coefficient_pitch_plant, \
-    pitch_coefficients
+from flexlv.coefficient_plant import (
+    BendingModeCoefficients,
+    PitchCoefficients,
+    coefficient_pitch_plant,
+    pitch_coefficients,
+)
 from flexlv.errors import FlexlvError
 from flexlv.model import StructuralModel
 
@@ -215,15 +219,13 @@ def _tables(md):
 
 def _evaluate(formula, symbols):
     """A report formula in math notation (juxtaposition is a product: ``T l_c / I``) evaluated on ``symbols``."""
-    tokens = re.findall(r"[A-Za-z_]\w*|\d+(?:\.\d*)?|\S", formula)
     out = []
-    for tok in tokens:
-        operand_end = out and (out[-1][-1].isalnum() or out[-1] in (")", "_")) and out[-1] not in symbols.get(
-            "_functions", ())
-        if operand_end and (tok[0].isalnum() or tok[0] == "_" or tok == "("):
+    for tok in re.findall(r"[A-Za-z_]\w*|\d+(?:\.\d*)?|\S", formula):
+        after_operand = out and (out[-1][-1].isalnum() or out[-1] == ")") and out[-1] != "sqrt"
+        if after_operand and (tok[0].isalnum() or tok[0] == "_" or tok == "("):
             out.append("*")
         out.append(tok)
-    return eval(" ".join(out), {"__builtins__": {}}, symbols)
+    return eval(" ".join(out), {"__builtins__": {}, "sqrt": math.sqrt}, symbols)
 
 
 # the unit each physical field's name states (the naming convention: _kg, _kg_m2, _m, _m2, _Pa, _N, _per_rad)
@@ -258,7 +260,7 @@ def test_markdown_report_reads_back_as_the_coefficients(asym):
     assert symbols["l_c"] == pytest.approx(_evaluate("x_cg - x_g", symbols), abs=1e-5)   # the row's own formula
     # coefficients: each value is its field, and each formula evaluates to it from the physical rows
     assert [(r[0], r[2]) for r in coef] == [(n, u) for n, _, u in _COEFFICIENTS]
-    symbols.update(q=symbols["q_bar"], C_Na=symbols["C_N_alpha"], sqrt=math.sqrt, _functions=("sqrt",))   # the formulas' short names
+    symbols.update(q=symbols["q_bar"], C_Na=symbols["C_N_alpha"])   # the formulas' short names
     for (name, field, _), (_, value, _, formula) in zip(_COEFFICIENTS, coef):
         want = getattr(c, field)
         assert float(value) == pytest.approx(want, rel=5e-6), name
