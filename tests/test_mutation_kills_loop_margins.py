@@ -120,6 +120,9 @@ def test_crossings_exactly_on_grid_points():
     L = 10 / (S * (S + 1) * (S + 4))
     m = loop_margins(L, omega=np.r_[np.logspace(-1, 1, 41), 2.0])
     assert m.gain_margins == ((2.0, pytest.approx(20 * np.log10(2.0), abs=1e-12)),)
+    # a crossing in the last interval of a two-point grid (nothing to refine)
+    m = loop_margins(L, omega=[1.9, 2.1])
+    assert m.gain_margins == ((pytest.approx(2.0, rel=1e-13), pytest.approx(20 * np.log10(2.0), abs=1e-10)),)
     # 2 / s: |L(2j)| = 1 exactly on the grid; PM 90 deg, delay margin (pi / 2) / 2
     for om in ([1.0, 2.0, 4.0], [1.9, 2.1], [1.5, 2.0]):
         m = loop_margins(2 / S, omega=om)
@@ -127,26 +130,35 @@ def test_crossings_exactly_on_grid_points():
         assert m.delay_margin_s == pytest.approx(np.pi / 4, rel=1e-12)
 
 
-def _undamped(K, sign):
-    return K * (1.0 + 1.4 * S) / (S / 25 + 1) ** 2 * (1 / S**2 - sign * 0.02 / (S**2 + 900.0))
+def _undamped(K, sign, wm=30.0):
+    return K * (1.0 + 1.4 * S) / (S / 25 + 1) ** 2 * (1 / S**2 - sign * 0.02 / (S**2 + wm * wm))
 
 
 def test_gain_margins_of_loops_with_an_undamped_mode_put_closed_loop_poles_on_the_axis():
     # (the state space of the sign -1 loop is left out: it lists a spurious -207 dB crossing at the pole, see
     # /work/notes/mut-loop_margins.md)
-    for K, sign, forms in ((1.0, 1.0, "tf ss"), (40.0, 1.0, "tf ss"), (1.0, -1.0, "tf")):
-        L = _undamped(K, sign)
+    # (wm = 5: the crossing at 24 rad/s lies above the undamped pole)
+    for K, sign, wm, forms in ((1.0, 1.0, 30.0, "tf ss"), (40.0, 1.0, 30.0, "tf ss"), (1.0, -1.0, 30.0, "tf"),
+                               (1.0, -1.0, 5.0, "tf"), (1.0, 1.0, 5.0, "tf")):
+        L = _undamped(K, sign, wm)
         for sys in [L if f == "tf" else control.ss(L) for f in forms.split()]:
             m = loop_margins(sys)
-            assert all(abs(w - 30.0) > 1e-6 for w, _ in m.gain_margins)  # the pole itself is no crossing
+            assert all(abs(w - wm) > 1e-6 for w, _ in m.gain_margins)  # the pole itself is no crossing
             _check_gain_margins_on_axis(L, m, rel=1e-6)
             # brute force: phase crossovers of the dense response, away from the pole
-            w = np.r_[np.logspace(-2, 3, 200_001)]
-            w = w[np.abs(w - 30) > 1e-3]
+            w = np.r_[np.logspace(-2, 3, 40_001)]
+            w = w[np.abs(w - wm) > 1e-3]
             H = control.frequency_response(L, w).complex.ravel()
             k = np.flatnonzero((np.sign(H.imag[:-1]) != np.sign(H.imag[1:])) & (H.real[:-1] < -1e-5)
                                & (H.real[1:] < -1e-5))
             assert len(m.gain_margins) == k.size
+
+
+def test_gain_margins_above_100_db_are_not_listed():
+    # docstring: crossings where abs(L) < 1e-5 are not listed; k / (s (s + 1) (s + 2)) has GM 20 log10(6 / k)
+    for gm, listed in ((100.1, False), (99.9, True)):
+        m = loop_margins(6 * 10 ** (-gm / 20) / (S * (S + 1) * (S + 2)), omega=[1.0, 1.4, 1.43, 2.0])
+        assert m.gain_margins == (((np.sqrt(2), pytest.approx(gm, abs=1e-9)),) if listed else ())
 
 
 def _cluster(r, n_cluster):
@@ -159,7 +171,8 @@ def _cluster(r, n_cluster):
 def test_grid_is_the_documented_one(n_base, n_cluster):
     # |L| < 1e-5 everywhere: nothing is refined, so the kept grid is exactly the documented automatic grid
     num = 1e-7 * (S**2 + 2 * 0.02 * 3 * S + 9) * (S**2 + 25)
-    den = (S**2 + 2 * 0.01 * 20 * S + 400) * (S + 1) * (S**2 + 2 * 0.4 * 0.5 * S + 0.25) * (S + 300)
+    den = ((S**2 + 2 * 0.01 * 20 * S + 400) * (S + 1) * (S**2 + 2 * 0.4 * 0.5 * S + 0.25) * (S + 300)
+           * (S**2 + 2 * 0.05 * 0.7 * S + 0.49))
     L = num / den
     m = loop_margins(L, n_base=n_base, n_cluster=n_cluster)
     w = m.frequency_response[0]
@@ -168,7 +181,8 @@ def test_grid_is_the_documented_one(n_base, n_cluster):
     lo, hi = wn.min() / 100, wn.max() * 100
     parts = [np.logspace(np.log10(lo), np.log10(hi), max(n_base, int(200 * np.log10(hi / lo))))]
     light = [x for x in r if x.imag > 0 and -x.real < 0.3 * abs(x)]
-    assert len(light) == 3  # 3 rad/s zero, 5 rad/s undamped zero, 20 rad/s pole (not the zeta 0.4 one)
+    # 3 rad/s zero, 5 rad/s undamped zero, 20 and 0.7 rad/s poles (not the zeta 0.4 one at 0.5 rad/s)
+    assert len(light) == 4
     parts += [_cluster(x, n_cluster) for x in light]
     ref = np.unique(np.concatenate(parts))
     ref = ref[ref > 0]
