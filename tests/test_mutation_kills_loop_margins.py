@@ -215,6 +215,19 @@ def test_refinement_rule_holds_on_the_returned_response():
         assert np.allclose(np.array(m.gain_margins), np.array(ref.gain_margins), rtol=0, atol=1e-8)
         assert np.allclose(np.array(m.phase_margins), np.array(ref.phase_margins), rtol=0, atol=1e-8)
         assert m.encirclements == ref.encirclements
+    # a two-point grid whose first split leaves pieces of 8.6 to 12.4 deg (one of them 10.5 deg): -4 atan(omega)
+    w, H = loop_margins(0.5 / (S + 1) ** 4, omega=[0.3, 0.5733]).frequency_response
+    assert np.degrees(np.abs(np.angle(H[1:] / H[:-1]))).max() <= 10.0
+    # band-pass s / (s + 1)^5 on [1e-7, 1, 100]: |L| < 1e-5 at both ends, the last interval starts above it
+    w, H = loop_margins(S / (S + 1) ** 5, omega=[1e-7, 1.0, 100.0]).frequency_response
+    big = np.maximum(np.abs(H[1:]), np.abs(H[:-1])) > 1e-5
+    assert abs(H[0]) < 1e-5 and abs(H[-1]) < 1e-5 and np.all(np.degrees(np.abs(np.angle(H[1:] / H[:-1])))[big] <= 10)
+    # a dense user grid (20 000 points) and a mode of zeta 1e-4 between two of them: several passes, one spot
+    L = K * (S**2 + 6.0 * S + 4.0) / S / (S / 40 + 1) ** 2 * (1 / (S**2 - 4.0) + 0.2 / (S**2 + 0.012 * S + 3600.0))
+    w, H = loop_margins(L, omega=np.logspace(-2, 3, 20_000)).frequency_response
+    big = np.maximum(np.abs(H[1:]), np.abs(H[:-1])) > 1e-5
+    assert np.degrees(np.abs(np.angle(H[1:] / H[:-1])))[big].max() <= 10.0  # observed 9.45
+    assert np.abs(np.diff(np.log(np.abs(H))))[big].max() <= 0.25  # observed 0.244
 
 
 # FRD counts: the grid starts below all dynamics and ends where |L| << 1 (documented assumptions)
