@@ -336,3 +336,28 @@ def test_count_with_a_closed_loop_pole_next_to_an_undamped_open_loop_pole():
         for sys in (L, control.ss(L)):
             m = loop_margins(sys)
             assert m.encirclements == -Z and m.closed_loop_stable is (Z == 0)
+
+
+def test_count_when_the_gain_is_within_1e6_of_each_margin():
+    # the conditionally stable loop at each of its 4 margins, times 1 +- 1e-6: closed-loop poles ~1e-7 off the
+    # axis, Z = 0, 2 or 4; arg(1 + L) then turns fast near -1 and the contour must be refined to follow it
+    P = 1 / (S**2 - 4.0) + 0.2 / (S**2 + 0.6 * S + 3600.0)
+    L0 = (S**2 + 6.0 * S + 4.0) / S / (S / 40 + 1) ** 2 * P
+    m = loop_margins(6 * L0)
+    assert len(m.gain_margins) == 4
+    for i, (w, g) in enumerate(m.gain_margins):
+        for d in (1e-6, -1e-6):
+            L = 6 * L0 * 10 ** (g / 20) * (1 + d)
+            Z = _n_rhp(L)
+            for sys in (L, control.ss(L)) if i == 0 else (L,):
+                mm = loop_margins(sys)
+                assert mm.open_loop_unstable_poles - mm.encirclements == Z and mm.closed_loop_stable is (Z == 0)
+
+
+def test_count_of_biproper_loops():
+    # L(inf) = D: the large arc sees 1 + D (for D = -2 the point -1 itself); closed-loop poles from np.roots
+    for L in (-2 * (S + 1) / (S + 3), -0.5 * (S + 1) / (S + 3), (S - 3) / (S + 1), 3 * (S - 1) / (S + 2)):
+        Z = _n_rhp(L)
+        for sys in (L, control.ss(L)):
+            m = loop_margins(sys)
+            assert m.open_loop_unstable_poles - m.encirclements == Z and m.closed_loop_stable is (Z == 0)
