@@ -42,9 +42,11 @@ def _third_order(c, a):
     return c * a**3 / (S * (S + a) * (S + 2 * a))
 
 
-@pytest.mark.parametrize("a", [1e-3, 1.0, 1e3])
+@pytest.mark.parametrize("a", [1e-8, 1e-3, 1.0, 1e3])
 def test_third_order_loop_closed_form_at_every_frequency_scale(a):
-    for c, form in ((3.0, "tf"), (3.0, "ss"), (9.0, "tf")):
+    # (a = 1e-8: every root below 1e-7 rad/s, so the axis tolerance must be relative; tf only, control.ss of this
+    # transfer function is itself inaccurate)
+    for c, form in ((3.0, "tf"), (3.0, "ss"), (9.0, "tf")) if a > 1e-8 else ((3.0, "tf"), (9.0, "tf")):
         L = _third_order(c, a)
         m = loop_margins(L if form == "tf" else control.ss(L))
         (wp, gm), = m.gain_margins
@@ -167,14 +169,17 @@ def _cluster(r, n_cluster):
     return r.imag + half * np.concatenate([np.linspace(-10, 10, n_cluster), far, -far])
 
 
-@pytest.mark.parametrize("n_base,n_cluster", [(4, 81), (2000, 41)])
+@pytest.mark.parametrize("n_base,n_cluster", [(4, 81), (2000, 41), (None, None)])
 def test_grid_is_the_documented_one(n_base, n_cluster):
     # |L| < 1e-5 everywhere: nothing is refined, so the kept grid is exactly the documented automatic grid
     num = 1e-7 * (S**2 + 2 * 0.02 * 3 * S + 9) * (S**2 + 25)
     den = ((S**2 + 2 * 0.01 * 20 * S + 400) * (S + 1) * (S**2 + 2 * 0.4 * 0.5 * S + 0.25) * (S + 300)
            * (S**2 + 2 * 0.05 * 0.7 * S + 0.49))
     L = num / den
-    m = loop_margins(L, n_base=n_base, n_cluster=n_cluster)
+    if n_base is None:  # the defaults of the signature
+        m, n_base, n_cluster = loop_margins(L), 2000, 81
+    else:
+        m = loop_margins(L, n_base=n_base, n_cluster=n_cluster)
     w = m.frequency_response[0]
     r = np.r_[np.roots(np.asarray(L.num[0][0])), np.roots(np.asarray(L.den[0][0]))]
     wn = np.abs(r)
@@ -219,7 +224,11 @@ def test_refinement_rule_holds_on_the_returned_response():
     w, H = loop_margins(0.5 / (S + 1) ** 4, omega=[0.3, 0.5733]).frequency_response
     assert np.degrees(np.abs(np.angle(H[1:] / H[:-1]))).max() <= 10.0
     # band-pass s / (s + 1)^5 on [1e-7, 1, 100]: |L| < 1e-5 at both ends, the last interval starts above it
-    w, H = loop_margins(S / (S + 1) ** 5, omega=[1e-7, 1.0, 100.0]).frequency_response
+    m = loop_margins(S / (S + 1) ** 5, omega=[1e-7, 1.0, 100.0])
+    wx = np.tan(np.radians(54.0))  # 90 - 5 atan(w) = -180 deg; L(0) = 0 is no phase crossover
+    assert m.gain_margins == ((pytest.approx(wx, rel=1e-12), pytest.approx(-20 * np.log10(wx / (1 + wx**2) ** 2.5),
+                                                                           abs=1e-9)),)
+    w, H = m.frequency_response
     big = np.maximum(np.abs(H[1:]), np.abs(H[:-1])) > 1e-5
     assert abs(H[0]) < 1e-5 and abs(H[-1]) < 1e-5 and np.all(np.degrees(np.abs(np.angle(H[1:] / H[:-1])))[big] <= 10)
     # a dense user grid (20 000 points) and a mode of zeta 1e-4 between two of them: several passes, one spot
@@ -361,3 +370,24 @@ def test_count_of_biproper_loops():
         for sys in (L, control.ss(L)):
             m = loop_margins(sys)
             assert m.open_loop_unstable_poles - m.encirclements == Z and m.closed_loop_stable is (Z == 0)
+
+
+def test_documented_input_rules():
+    from flexlv import FlexlvError
+    L = 3.0 / (S * (S + 1) * (S + 2))
+    for kw, field in (({"n_base": 3}, "n_base"), ({"n_cluster": 3}, "n_cluster"), ({"n_base": 2000.0}, "n_base")):
+        with pytest.raises(FlexlvError, match=f"loop_margins: {field} must be an integer >= 4"):
+            loop_margins(L, **kw)
+    assert loop_margins(L, n_base=4, n_cluster=4).gain_margins[0][0] == pytest.approx(np.sqrt(2), rel=1e-10)
+    for om in ([1.0], [0.0, 1.0, 2.0], [np.nan, 1.0, 2.0], [1.0, np.inf]):
+        with pytest.raises(FlexlvError, match="omega must hold at least 2 finite positive"):
+            loop_margins(L, omega=om)
+    # FRD: at least 8 positive frequencies with finite values
+    w = np.logspace(-1, 1, 8)
+    assert loop_margins(control.frd(L, w)).encirclements == 0
+    for ww, H in ((np.r_[0.0, w[1:]], L(1j * w)), (w, np.r_[L(1j * w[:-1]), np.inf]), (w[:7], L(1j * w[:7]))):
+        with pytest.raises(FlexlvError, match="at least 8 positive frequencies with finite values"):
+            loop_margins(control.frd(H, ww))
+    # a timebase left unspecified (dt = None) is not a discrete-time loop
+    m = loop_margins(control.tf([20.0], [1.0, 10.0], None))
+    assert m.phase_margins[0][1] == pytest.approx(120.0, abs=1e-8)
