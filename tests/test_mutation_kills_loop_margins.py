@@ -15,7 +15,7 @@ import pytest
 
 matplotlib.use("Agg")
 
-from flexlv.autopilot import StabilityMargins, loop_margins  # noqa: E402
+from flexlv.autopilot import StabilityMargins, loop_margins
 
 S = control.tf("s")
 
@@ -53,7 +53,7 @@ def test_third_order_loop_closed_form_at_every_frequency_scale(a):
         assert wp == pytest.approx(a * np.sqrt(2), rel=1e-10)  # observed 1e-15
         assert gm == pytest.approx(20 * np.log10(6 / c), abs=1e-9)
         # gain crossover: x (x + 1) (x + 4) = c^2 with x = (w / a)^2
-        x = [r.real for r in np.roots([1, 5, 4, -c * c]) if abs(r.imag) < 1e-12 and r.real > 0][0]
+        x = next(r.real for r in np.roots([1, 5, 4, -c * c]) if abs(r.imag) < 1e-12 and r.real > 0)
         wc = a * np.sqrt(x)
         pm = 90 - np.degrees(np.arctan(wc / a) + np.arctan(wc / (2 * a)))
         (w1, p1), = m.phase_margins
@@ -75,7 +75,7 @@ def test_triple_lag_with_an_integrator_in_block_form():
         (wp, gm), = m.gain_margins
         assert wp == pytest.approx(1 / np.sqrt(3), rel=1e-9)  # 3 atan w = 90 deg
         assert gm == pytest.approx(20 * np.log10(8 / (9 * k)), abs=1e-8)
-        x = [r.real for r in np.roots([1, 3, 3, 1, -k * k]) if abs(r.imag) < 1e-9 and r.real > 0][0]
+        x = next(r.real for r in np.roots([1, 3, 3, 1, -k * k]) if abs(r.imag) < 1e-9 and r.real > 0)
         (wc, pm), = m.phase_margins
         assert wc == pytest.approx(np.sqrt(x), rel=1e-9)
         assert pm == pytest.approx(90 - 3 * np.degrees(np.arctan(np.sqrt(x))), abs=1e-7)
@@ -391,3 +391,12 @@ def test_documented_input_rules():
     # a timebase left unspecified (dt = None) is not a discrete-time loop
     m = loop_margins(control.tf([20.0], [1.0, 10.0], None))
     assert m.phase_margins[0][1] == pytest.approx(120.0, abs=1e-8)
+
+
+def test_count_with_two_undamped_modes():
+    # two undamped pairs (30 and 60 rad/s) on the double integrator: three indentations on the upper axis
+    for sign in (1.0, -1.0):
+        L = (1.0 + 1.4 * S) / (S / 25 + 1) ** 2 * (1 / S**2 - sign * 0.02 / (S**2 + 900.0) - 0.01 / (S**2 + 3600.0))
+        Z = _n_rhp(L)
+        m = loop_margins(L)
+        assert m.encirclements == -Z and m.closed_loop_stable is (Z == 0)
