@@ -400,3 +400,10 @@ def test_count_with_two_undamped_modes():
         Z = _n_rhp(L)
         m = loop_margins(L)
         assert m.encirclements == -Z and m.closed_loop_stable is (Z == 0)
+
+
+def test_phase_crossover_at_zero_frequency_reads_L_at_zero():
+    # (s - 0.5) / (s + 3): L(0) = -1/6 (a crossover at omega = 0, GM 20 log10 6) although L(1) = +1/8;
+    # at gain 6 the closed loop 7 s has its pole at s = 0
+    m = loop_margins((S - 0.5) / (S + 3))
+    assert m.gain_margins == ((0.0, pytest.approx(20 * np.log10(6.0), abs=1e-12)),) and m.closed_loop_stable
