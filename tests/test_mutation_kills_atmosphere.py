@@ -169,3 +169,43 @@ def test_flight_conditions_refusals():
     z = np.array([-6e3, -4.9e3, -4.8e3, -4.7e3, 0.0])
     with pytest.raises(FlexlvError, match=r"edge of the evaluated ascent \(t = 1 s\)"):
         atm.flight_conditions(_Ascent(np.arange(5.0), z, [5e3, 4e3, 3e3, 2e3, 1e3]))
+
+
+def test_a_near_flat_top_keeps_max_q_within_the_bracket():
+    # three samples whose q_bar differ by an ulp or two: least squares' round-off (~1e-11 of 5e4 Pa) then puts the
+    # raw vertex 2.8 and -3.8 steps away; the max-Q time must stay within the samples around the discrete maximum
+    up = np.nextafter
+    for v0, v, h, t1 in ((195.329113036592, None, 0.01, 76.70442970741993),
+                         (294.845059491552, "down", 0.5, 31.516814951006626)):
+        v1 = up(v0, 2000.0)
+        vv = [v0, v1, v1] if v is None else [v0, v1, v0]
+        t = t1 + h * np.arange(-2.0, 3.0)
+        fc = atm.flight_conditions(_Ascent(t, np.full(5, 3000.0), [v0 - 50.0, *vv, v0 - 50.0]))
+        assert t1 - h <= fc.max_q_time_s <= t1 + h, (fc.max_q_time_s - t1) / h
+        assert fc.max_q_Pa == pytest.approx(float(np.max(fc.q_bar_Pa)), rel=1e-12)
+
+
+def test_integer_histories_give_float_results_and_the_range_edges_are_inside():
+    t = np.arange(0, 81)                            # integer seconds, metres and m/s, as a user may give them
+    z = 1000 * t
+    v = 10 * t * (80 - t) // 40
+    asc = _Ascent([], [], [])
+    asc.t, asc.y, asc.speed = t, z, v               # bypass _Ascent's float conversion
+    fc = atm.flight_conditions(asc)
+    for k in ("t", "altitude_m", "speed_m_s", "mach", "q_bar_Pa"):
+        assert getattr(fc, k).dtype == float, k
+    np.testing.assert_allclose(fc.q_bar_Pa, 0.5 * atm.atmosphere(z.astype(float)).density_kg_m3 * v.astype(float)**2,
+                               rtol=1e-14)
+    # a sample exactly at either edge of the range is evaluated
+    lo, hi = atm.ALTITUDE_RANGE_M
+    fc = atm.flight_conditions(_Ascent([0.0, 1.0, 2.0, 3.0], [lo, lo + 10.0, hi - 10.0, hi], [10.0, 20.0, 10.0, 5.0]))
+    assert fc.in_atmosphere.all() and np.isfinite(fc.mach).all()
+
+
+def test_a_missing_value_is_refused_not_a_traceback():
+    # None becomes NaN under the float conversion and is refused with the field named (not a TypeError)
+    with pytest.raises(FlexlvError, match="altitude_m contains non-finite altitudes"):
+        atm.atmosphere([0.0, None])
+    fc = atm.flight_conditions(_Ascent(np.arange(5.0), np.full(5, 100.0), [1.0, 2.0, 3.0, 2.0, 1.0]))
+    with pytest.raises(FlexlvError, match=r"q_bar_at\(\): t_s = None is outside"):
+        fc.q_bar_at(None)
