@@ -129,7 +129,7 @@ def test_constant_vehicle_reuses_its_matrices_and_defaults_come_from_the_study_s
     Y, _, _ = _reference(lambda t: SMALL, T, U, list(settings.flight_outputs), settings.flight_damping,
                          np.linspace(0.0, 0.2, 5))
     assert list(r.output_labels) == list(settings.flight_outputs)
-    assert _rel(r.outputs, Y) < 1e-8   # observed 1e-14 (a constant mass: one term, G exact)
+    assert _rel(r.outputs, Y) < 1e-8   # observed 3e-15 (a constant mass: one term, G exact)
     assert r.title == "Direct time-varying FE response (5 model updates)"
     # a fresh equal vehicle at each time gives the same numbers as the very same object
     r2 = direct_.direct_response(lambda t: dataclasses.replace(SMALL), T, U, update_dt_s=0.05,
@@ -240,3 +240,109 @@ def test_labels_and_names():
     assert r.sysname == f"direct_fem_{SMALL.name}".replace(" ", "_")
     assert not r.issiso
     assert direct_.direct_response(lambda t: SMALL, T, _thrust(T), ["w_tip"], damping=0.0).x is None
+
+
+def test_update_time_slack_and_edges():
+    # the slack is 1e-9 s times the span (at least 1 s): both edges within it are accepted, exactly at it as well
+    T = np.linspace(0.0, 1.0, 11)
+    assert direct_._update_times(T, None, [0.0 + 1e-9, 1.0]).size == 2
+    assert direct_._update_times(T, None, [0.0, 1.0 - 1e-9]).size == 2
+    with pytest.raises(FlexlvError, match="must cover"):
+        direct_._update_times(T, None, [0.0, 1.0 - 1.5e-9])
+    # a grid that does not start at 0: the span, not the end time, sets the slack and the count
+    T = np.linspace(100.0, 101.0, 11)
+    with pytest.raises(FlexlvError, match="must cover"):
+        direct_._update_times(T, None, [100.0, 101.0 - 5e-8])
+    assert direct_._update_times(T, 0.25, None).tolist() == [100.0, 100.25, 100.5, 100.75, 101.0]
+    T = np.linspace(0.0, 100.0, 11)
+    assert direct_._update_times(T, None, [0.0, 100.0 - 9.5e-8]).size == 2    # slack 1e-7 s, not 9e-8
+    with pytest.raises(FlexlvError, match="update_times_s must be a 1-D strictly increasing"):
+        direct_._update_times(T, None, [0.0, None, 100.0])
+
+
+def test_an_unchanged_vehicle_is_modelled_once(monkeypatch):
+    calls = []
+    real = direct_.fem_model
+
+    def counting(v):
+        calls.append(v)
+        return real(v)
+
+    monkeypatch.setattr(direct_, "fem_model", counting)
+    T = np.linspace(0.0, 0.2, 21)
+    direct_.direct_response(lambda t: SMALL, T, _thrust(T), ["w_tip"], damping=0.0, update_dt_s=0.05)
+    assert len(calls) == 1                       # 5 update times, one vehicle: one FE model
+    calls.clear()
+    direct_.direct_response(lambda t: SMALL if t < 0.1 else dataclasses.replace(SMALL), T, _thrust(T), ["w_tip"],
+                            damping=0.0, update_dt_s=0.05)
+    assert len(calls) == 1                       # a new but equal vehicle after 0.1 s is the same vehicle
+    calls.clear()
+    direct_.direct_response(_draining, T, _thrust(T), ["w_tip"], damping=0.0, update_dt_s=0.05)
+    assert len(calls) == 5
+
+
+def test_the_dof_limit_is_inclusive(monkeypatch):
+    v = flexlv.paper_vehicle()
+    b, c, _ = v.parts
+    # one booster on two hinges: 337 + 331 nodes, 3 DoFs each, less 2 x 2 joint equalities = 2000 DoFs
+    v2000 = dataclasses.replace(v, parts=(dataclasses.replace(b, length_m=16.0, n_elements=336),
+                                          dataclasses.replace(c, n_elements=330)),
+                                joints=v.joints[:2], engines=v.engines[:2])
+    assert flexlv.fem_model(v2000).n_dofs == 2000
+
+    class Reached(Exception):
+        pass
+
+    def stop(*args):
+        raise Reached
+
+    monkeypatch.setattr(direct_, "_Frozen", stop)
+    with pytest.raises(Reached):                 # 2000 DoFs pass the limit check
+        direct_._frozen_models(lambda t: v2000, np.array([0.0, 1.0]), 0.0, ["w_nose"], True)
+
+
+def test_thrust_inputs_refuse_unknown_names_and_missing_values():
+    T = np.linspace(0.0, 0.1, 11)
+    with pytest.raises(FlexlvError, match=r"thrust names unknown input 'F9_lat'; the thrust inputs are main_lat"):
+        direct_.direct_response(lambda t: SMALL, T, {"main_lat": np.zeros(11), "F9_lat": np.zeros(11)}, ["w_tip"])
+    hist = [0.0] * 11
+    hist[3] = None
+    with pytest.raises(FlexlvError, match="thrust has non-finite values"):
+        direct_.direct_response(lambda t: SMALL, T, {"main_lat": hist}, ["w_tip"])
+    with pytest.raises(FlexlvError, match="thrust has non-finite values"):
+        direct_.direct_response(lambda t: SMALL, T, [hist, [0.0] * 11], ["w_tip"])
+    r = direct_.direct_response(lambda t: SMALL, T, np.ones((2, 11), dtype=int), ["w_tip"], damping=0.0)
+    assert r.inputs.dtype == float
+
+
+def _bound(Sa, Sb):
+    """The documented cheap bound |G dS|_2 / 2 <= sqrt(|G dS|_1 |G dS|_inf) / 2, G = ((Sa + Sb) / 2)^-1."""
+    X = np.linalg.inv(0.5 * (Sa + Sb)) @ (Sb - Sa)
+    return 0.5 * np.sqrt(np.abs(X).sum(axis=0).max() * np.abs(X).sum(axis=1).max())
+
+
+def test_neumann_guard_and_term_count_follow_the_documented_bound():
+    rng = np.random.default_rng(7)
+    X = rng.standard_normal((5, 5))
+    Sa = X @ X.T + 5 * np.eye(5)
+    E = rng.standard_normal((5, 5))
+    for scale, rtol in ((0.02, 1e-10), (0.3, 1e-10), (0.6, 1e-4), (1e-9, 1e-3), (0.01, 1e-6)):
+        Sb = Sa + scale * E @ E.T
+        rho = _bound(Sa, Sb)
+        if rho >= 0.5:
+            with pytest.raises(FlexlvError, match=rf"\(\|S\^-1 dS\| / 2 = {rho:.2f}\)"):
+                direct_._neumann_inverse(Sa, Sb, rtol, 0.0, 1.0)
+            continue
+        n = 0                                    # the fewest terms 0..n whose remainder rho^(n+1)/(1-rho) <= rtol
+        while rho ** (n + 1) / (1 - rho) > rtol:
+            n += 1
+        Q = direct_._neumann_inverse(Sa, Sb, rtol, 0.0, 1.0)
+        assert Q.shape[0] == n + 1, (scale, rho, Q.shape[0], n + 1)
+    # at exactly 1/2 the guard refuses (G dS = I exactly for Sb = 3 Sa, Sa = 2 I)
+    with pytest.raises(FlexlvError, match=r"= 0.50\)"):
+        direct_._neumann_inverse(2 * np.eye(3), 6 * np.eye(3), 1e-10, 0.0, 1.0)
+    # a bound 0.45 (G dS = 0.9 I on 5 DoFs) is accepted, whatever a Frobenius norm (2.0) would say
+    Sa = np.eye(5)
+    Sb = 2.9 / 1.1 * np.eye(5)                  # G dS = 2 (k - 1) / (k + 1) I = 0.9 I
+    assert _bound(Sa, Sb) == pytest.approx(0.45)
+    assert direct_._neumann_inverse(Sa, Sb, 1e-3, 0.0, 1.0).shape[0] > 1
