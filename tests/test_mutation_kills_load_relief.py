@@ -162,3 +162,28 @@ def test_closed_loop_and_loop_transfer_by_hand():
         np.testing.assert_allclose(got, want, rtol=1e-7, atol=1e-12 * np.abs(want).max())   # observed ~1e-13
         assert complex(np.asarray(cl2(s)).reshape(-1)[1]) == pytest.approx(complex(K @ y[sel]), rel=1e-7)
         assert complex(np.asarray(L(s)).reshape(-1)[0]) == pytest.approx(complex(-loop), rel=1e-7)
+
+
+def test_defaults_and_names_of_the_systems():
+    # the documented defaults: wc = 1.5 rad/s, zeta = 0.7, no relief
+    ap = lr.unstable_plant_autopilot(COEF)
+    assert ap.kp == pytest.approx(1.5**2 + 0.36, rel=1e-15) and ap.kd == pytest.approx(2 * 0.7 * 1.5, rel=1e-15)
+    assert ap.ka == 0.0
+    # with_relief keeps a non-default actuator
+    slow = lr.unstable_plant_autopilot(COEF, actuator=Actuator(bandwidth_rad_s=25.0, delay_s=0.0))
+    assert slow.with_relief(0.3).actuator == Actuator(bandwidth_rad_s=25.0, delay_s=0.0)
+    # names: the autopilot and its parts (its states are the bending filter's), the actuator with its rate
+    K = ap.controller()
+    assert K.name == "autopilot" and [s.name for s in K.syslist] == ["law", "bending_filter"]
+    assert K.state_labels == [f"bending_filter_x[{i}]" for i in range(4)]
+    assert lr.actuator_with_rate(Actuator()).name == "actuator"
+
+
+def test_a_closed_loop_on_some_outputs_warns_about_nothing():
+    import warnings
+
+    ap = lr.unstable_plant_autopilot(COEF)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")           # the unused plant outputs (z, zdot, delta_rate) are not a problem
+        cl = lr.relief_closed_loop(COEF.plant(), ap, outputs=["alpha"])
+    assert cl.output_labels == ["alpha"]
