@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 import flexlv
-from flexlv.errors import FlexlvError
 import flexlv.flight.direct as direct_
+from flexlv.errors import FlexlvError
 from flexlv.plant import output_rows
 
 # a small beam (6 elements, 21 DoFs) keeps every test well under a second
@@ -49,7 +49,7 @@ def _frozen(v, damping, outputs, project=True):
     P = np.eye(M.shape[0]) - M @ Tg @ Tg.T       # inertia relief: T_g^T P B = 0
     rows, orders = output_rows(model, outputs)
     E = np.eye(M.shape[0]) - Tg @ Tg.T @ M       # elastic part of q: M-orthogonal to the rigid modes
-    return dict(M=M, K=K, C=C, PB=P @ B, rows=rows @ E if project else rows, orders=orders)
+    return {"M": M, "K": K, "C": C, "PB": P @ B, "rows": rows @ E if project else rows, "orders": orders}
 
 
 def _reference(vehicle_at, T, U, outputs, damping, times_u, project=True):

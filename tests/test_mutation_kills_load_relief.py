@@ -9,7 +9,6 @@ interconnection).
 
 from __future__ import annotations
 
-import control
 import numpy as np
 import pytest
 
@@ -18,7 +17,7 @@ from flexlv.autopilot import load_relief as lr
 from flexlv.coefficient_plant import PitchCoefficients
 from flexlv.errors import FlexlvError
 
-MODE = dict(freq_rad=40.0, damping=0.01, gimbal_force=1e-3, sensor_slope=2e-4, sensor_disp=1e-3)
+MODE = {"freq_rad": 40.0, "damping": 0.01, "gimbal_force": 1e-3, "sensor_slope": 2e-4, "sensor_disp": 1e-3}
 COEF = PitchCoefficients(A6=0.36, K1=2.0, a1=-0.008, a3=21.6, a4=-21.6, V=940.0, modes=[MODE])
 W = np.array([0.3, 1.7, 9.0, 41.0])       # rad/s: below, near and above the crossover, at the mode
 
@@ -89,7 +88,7 @@ def test_design_rule_refuses_bad_numbers_naming_them():
 def test_autopilot_fields_are_validated():
     for name in ("kp", "kd", "ka", "effectiveness"):
         for bad in (np.nan, np.inf, -np.inf, True):
-            kw = dict(kp=2.0, kd=1.0, ka=0.0, effectiveness=2.0)
+            kw = {"kp": 2.0, "kd": 1.0, "ka": 0.0, "effectiveness": 2.0}
             kw[name] = bad
             with pytest.raises(FlexlvError, match=f"ReliefAutopilot.{name} must be a finite number"):
                 lr.ReliefAutopilot(**kw)
