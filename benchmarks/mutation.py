@@ -146,7 +146,18 @@ def tests_of(names: list[str]) -> list[str]:
     listed = [f"tests/{t}.py" for n in names for t in MODULES[n][1]]
     kills = [f"tests/test_mutation_kills_{n}.py" for n in names if (ROOT / f"tests/test_mutation_kills_{n}.py").exists()]
     ordered = list(dict.fromkeys(kills + listed))
+    missing = [t for t in ordered if not (ROOT / t).exists()]
+    if missing:
+        raise MutationError(f"benchmarks/mutation.py MODULES names missing test files: {', '.join(missing)}")
     return [t for t in ordered if "mutation_kills" in t] + [t for t in ordered if "mutation_kills" not in t]
+
+
+def child_env(**extra: str) -> dict[str, str]:
+    """The environment of mutmut and of rechecks: no PYTHONPATH (the root conftest sets the path), one BLAS thread."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env["OPENBLAS_NUM_THREADS"] = "1"
+    env.update(extra)
+    return env
 
 
 def module_of(file_glob_hit: str) -> str:
@@ -165,9 +176,6 @@ def prepare_copy(work: Path, names: list[str]) -> None:
     text = (work / "pyproject.toml").read_text()
     globs = [g for n in names for g in MODULES[n][0]]
     tests = tests_of(names)
-    missing = [t for t in tests if not (ROOT / t).exists()]
-    if missing:
-        raise MutationError(f"benchmarks/mutation.py MODULES names missing test files: {', '.join(missing)}")
     for key, value in (("only_mutate", globs), ("pytest_add_cli_args_test_selection", tests)):
         text, n_subs = re.subn(rf"(?ms)^{key} = \[.*?^\]", f"{key} = " + json.dumps(value), text)
         if n_subs != 1:
@@ -176,8 +184,7 @@ def prepare_copy(work: Path, names: list[str]) -> None:
 
 
 def run_mutmut(work: Path, max_children: int) -> float:
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}  # the root conftest sets the path
-    env["OPENBLAS_NUM_THREADS"] = "1"
+    env = child_env()
     cmd = ["nice", "-n", "19", MUTMUT, "run", "--max-children", str(max_children)]
     t0 = time.perf_counter()
     with open(work / "mutmut-run.log", "w") as log:
@@ -208,30 +215,32 @@ MUTMUT = (str(Path(sys.executable).with_name("mutmut")) if Path(sys.executable).
           else shutil.which("mutmut") or "mutmut")
 
 
-def recheck(work: Path, mutants: list[str], tests: list[str], max_children: int) -> dict[str, str]:
-    """Apply each mutant against the whole selection ``tests``; return {mutant: first failing test} for kills.
+def recorded_kills(work: Path) -> dict[str, str]:
+    """The kills earlier rechecks recorded in ``<work>/recheck.json``: {mutant: first failing test}."""
+    path = work / RECHECK_FILE
+    return json.loads(path.read_text()) if path.exists() else {}
 
-    Verdicts of kills are kept in ``<work>/recheck.json`` (a kill stays a kill while tests are only added), so an
-    interrupted recheck continues; a survivor is always run again.
+
+def recheck(work: Path, mutants: list[str], tests: list[str], max_children: int,
+            killed: dict[str, str]) -> dict[str, str]:
+    """Apply each mutant against the whole selection ``tests``; add its kills to ``killed`` and return it.
+
+    ``killed`` (the recorded kills) is written back to ``<work>/recheck.json`` after every kill (a kill stays a
+    kill while tests are only added), so an interrupted recheck continues; a survivor is always run again.
     """
     from concurrent.futures import ThreadPoolExecutor
 
     mutated = work / "mutants"
     # the checkout's tests (with kill tests written after the run) replace the run's copy; tests are never mutated
-    for item in ("tests",):
-        shutil.rmtree(mutated / item, ignore_errors=True)
-        shutil.copytree(ROOT / item, mutated / item, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    shutil.rmtree(mutated / "tests", ignore_errors=True)
+    shutil.copytree(ROOT / "tests", mutated / "tests", ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     shutil.copy2(ROOT / "conftest.py", mutated / "conftest.py")
-    cache_path = work / RECHECK_FILE
-    killed: dict[str, str] = json.loads(cache_path.read_text()) if cache_path.exists() else {}
     todo = [m for m in mutants if m not in killed]
-    base_env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    base_env["OPENBLAS_NUM_THREADS"] = "1"
     cmd = ["nice", "-n", "19", sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:xdist", "-p", "no:cacheprovider",
            "-o", "addopts=", "--timeout=300", *tests]
 
     def run(mutant: str) -> tuple[str, str | None]:
-        env = dict(base_env, MUTANT_UNDER_TEST=mutant)
+        env = child_env(MUTANT_UNDER_TEST=mutant)
         try:
             out = subprocess.run(cmd, check=False, cwd=mutated, env=env, capture_output=True, text=True, timeout=1200)
         except subprocess.TimeoutExpired:
@@ -246,8 +255,8 @@ def recheck(work: Path, mutants: list[str], tests: list[str], max_children: int)
             print(f"  recheck {k}/{len(todo)} {mutant}: {verdict or 'survives the whole selection'}", flush=True)
             if verdict:
                 killed[mutant] = verdict
-                cache_path.write_text(json.dumps(killed, indent=1) + "\n")
-    return {m: killed[m] for m in mutants if m in killed}
+                (work / RECHECK_FILE).write_text(json.dumps(killed, indent=1) + "\n")
+    return killed
 
 
 def statuses(work: Path) -> dict[str, str]:
@@ -339,26 +348,21 @@ def main(argv=None) -> int:
         status = statuses(work)
         equivalent = equivalents()
         # kills recorded by earlier rechecks count in every report, with or without --recheck
-        recorded = json.loads((work / RECHECK_FILE).read_text()) if (work / RECHECK_FILE).exists() else {}
-        rechecked: dict[str, str] = {m: v for m, v in recorded.items()
-                                     if status.get(m) in SURVIVED or status.get(m) in NO_TESTS}
-        for mutant in rechecked:
-            status[mutant] = "killed on recheck"
+        recorded = recorded_kills(work)
         if args.recheck:
             wanted = {n.strip() for n in args.names.split(",") if n.strip()}
             unknown = sorted(wanted - set(status))
             if unknown:
                 raise MutationError(f"--names: not mutants of this run: {', '.join(unknown)}")
             candidates = [m for m, st in sorted(status.items())
-                          if (st in SURVIVED or st in NO_TESTS) and m not in equivalent and (not wanted or m in wanted)]
+                          if (st in SURVIVED or st in NO_TESTS) and m not in equivalent and m not in recorded
+                          and (not wanted or m in wanted)]
             tests = tests_of(names)
-            missing = [t for t in tests if not (ROOT / t).exists()]
-            if missing:
-                raise MutationError(f"benchmarks/mutation.py MODULES names missing test files: {', '.join(missing)}")
             print(f"rechecking {len(candidates)} survivors against {' '.join(tests)}", flush=True)
-            rechecked.update(recheck(work, candidates, tests, args.max_children))
-            for mutant in rechecked:
-                status[mutant] = "killed on recheck"
+            recorded = recheck(work, candidates, tests, args.max_children, recorded)
+        rechecked = {m: v for m, v in recorded.items() if status.get(m) in SURVIVED or status.get(m) in NO_TESTS}
+        for mutant in rechecked:
+            status[mutant] = "killed on recheck"
         survivors = []
         kept = [m for m, st in sorted(status.items()) if st not in KILLED and st not in NOT_CHECKED]
         diffs = diffs_of(work, kept)
