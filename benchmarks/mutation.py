@@ -329,6 +329,10 @@ def main(argv=None) -> int:
         names = chosen_modules(args.modules)
         if args.max_children < 1:
             raise MutationError("--max-children must be >= 1")
+        if args.names and not args.recheck:
+            raise MutationError("--names only selects mutants for --recheck; add --recheck")
+        if args.report_only and args.workdir is None:  # before a scratch directory is made, not to leave one behind
+            raise MutationError("--report-only needs --workdir of an earlier run (a directory holding mutants/)")
         work = args.workdir or Path(tempfile.mkdtemp(prefix="flexlv-mutation-"))
         resume = args.workdir is not None and (work / "mutants").is_dir()
         if args.report_only and not resume:
