@@ -104,7 +104,9 @@ def test_too_many_modes_is_a_clear_error(fem):
 
 def test_sparse_eigensolver_agrees_with_dense(vehicle):
     import flexlv.model as model_mod
-    fem = flexlv.fem_model(vehicle.refined(12))  # 3061 DoFs > DENSE_LIMIT: shift-invert Lanczos
+    # 1021 DoFs, just above DENSE_LIMIT: shift-invert Lanczos.  (The 12x mesh, 3061 DoFs, made the dense reference
+    # solve take 6.6 s of the suite's budget for nothing more: the route chosen is the same.)
+    fem = flexlv.fem_model(vehicle.refined(4))
     assert fem.n_dofs > model_mod.DENSE_LIMIT
     f_sparse = fem.frequencies(12)
     import scipy.linalg as sla
