@@ -2,7 +2,8 @@
 
 ``reproduce``, ``response``, ``bode``, ``margins`` and ``attitude`` run on the four example vehicles (a single
 beam, a two-part vehicle without a ``nose`` station, five parts with mixed joints, a stepped core with tanks and
-lumped masses) and exit 0, and what they print and write is named by each vehicle's own stations.  The
+lumped masses; ``reproduce`` on the first and third here, the other two's reports in
+tests/test_any_vehicle.py) and exit 0, and what they print and write is named by each vehicle's own stations.  The
 independent check is the vehicle file itself: the expected signal names are derived here from its stations and
 its ``[study]`` table (``Vehicle.study_settings()``), and a station the vehicle does not have (the paper's
 ``nose`` on the two-part vehicle) must appear nowhere.
@@ -65,9 +66,10 @@ def coarse_dt(name) -> float:
     return float(f"{0.99 / (STEPS_PER_PERIOD * f1):.3g}")
 
 
-@pytest.mark.parametrize("name", [_param("single_beam"),
-                                  _param("two_part"), _param("five_part"),
-                                  _param("stepped_tanks")])
+# two_part and stepped_tanks: their reports are rendered by tests/test_any_vehicle.py
+# (test_reproduce_writes_a_report_for_the_vehicle: the vehicle's own outputs, no w_nose) and their studies run there;
+# running the whole command on them here too cost 15 s of the suite's budget for no further check.
+@pytest.mark.parametrize("name", [_param("single_beam"), _param("five_part")])
 def test_reproduce(name, tmp_path, capsys):
     out = tmp_path / "rep"
     code, stdout, err = run(capsys, "reproduce", "--no-hinf", "--vehicle", vfile(name), "--out", str(out))
