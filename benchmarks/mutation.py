@@ -169,7 +169,7 @@ def module_of(file_glob_hit: str) -> str:
 
 
 def prepare_copy(work: Path, names: list[str]) -> None:
-    for item in ("src", "tests"):
+    for item in ("src", "tests", "docs"):  # docs: tests check the documented examples (docs/aerodynamics.md)
         shutil.copytree(ROOT / item, work / item, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     for item in ("conftest.py", "pyproject.toml"):
         shutil.copy2(ROOT / item, work / item)
