@@ -71,7 +71,7 @@ MODULES = {
                   "test_mutation_kills_attitude_margins"]),
     # the newer physics modules (issue 16: "and the new physics modules as they land")
     "loop_margins": (["src/flexlv/autopilot/loop_margins.py"], ["test_loop_margins", "test_attitude"]),
-    "schedule": (["src/flexlv/autopilot/schedule.py"], ["test_schedule"]),
+    "schedule": (["src/flexlv/autopilot/schedule.py"], ["test_schedule", "test_mutation_kills_schedule_margins"]),
     "load_relief": (["src/flexlv/autopilot/load_relief.py"], ["test_maxq"]),
     "loads": (["src/flexlv/loads.py"], ["test_loads"]),
     "coefficient_plant": (["src/flexlv/coefficient_plant.py"], ["test_coefficient_plant"]),
