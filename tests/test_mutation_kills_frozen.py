@@ -153,7 +153,7 @@ def test_tracking_gets_the_times_the_masses_and_the_threshold(drain, lossy):
     for t in range(drain.tracking.n_tracks):
         a, b = S[0][:, drain.tracking.index[0, t]], S[1][:, drain.tracking.index[1, t]]
         mac = (a @ M @ b) ** 2 / ((a @ M @ a) * (b @ M @ b))
-        assert drain.tracking.mac[1, t] == pytest.approx(mac, rel=1e-10)   # unweighted MACs differ by ~1e-3
+        assert drain.tracking.mac[1, t] == pytest.approx(mac, rel=1e-10)   # unweighted: 4e-4 .. 9e-3 off
 
 
 def test_crossing_of_an_axial_and_a_bending_mode_is_reported():
