@@ -17,8 +17,17 @@ import json
 import numpy as np
 import pytest
 
-from flexlv.aero.wind import (FT, design_wind_profile, dryden_discretisation, dryden_filter, dryden_psd,
-                              dryden_scale_length_m, dryden_turbulence, gust_sweep, one_minus_cosine_gust)
+from flexlv.aero.wind import (
+    FT,
+    design_wind_profile,
+    dryden_discretisation,
+    dryden_filter,
+    dryden_psd,
+    dryden_scale_length_m,
+    dryden_turbulence,
+    gust_sweep,
+    one_minus_cosine_gust,
+)
 from flexlv.errors import FlexlvError
 
 
@@ -83,12 +92,12 @@ def test_gust_default_entry_time_is_zero():
                                rtol=0, atol=1e-13)   # observed 0
 
 
-@pytest.mark.parametrize("kwargs, message", [(dict(amplitude_m_s=np.nan), "^amplitude_m_s must be a finite"),
-                                             (dict(length_m=-1.0), "^length_m must be > 0"),
-                                             (dict(speed_m_s=0.0), "^speed_m_s must be > 0"),
-                                             (dict(start_s=np.inf), "^start_s must be a finite")])
+@pytest.mark.parametrize("kwargs, message", [({"amplitude_m_s": np.nan}, "^amplitude_m_s must be a finite"),
+                                             ({"length_m": -1.0}, "^length_m must be > 0"),
+                                             ({"speed_m_s": 0.0}, "^speed_m_s must be > 0"),
+                                             ({"start_s": np.inf}, "^start_s must be a finite")])
 def test_gust_refusals_name_the_field(kwargs, message):
-    args = dict(amplitude_m_s=5.0, length_m=100.0, speed_m_s=100.0, start_s=0.0) | kwargs
+    args = {"amplitude_m_s": 5.0, "length_m": 100.0, "speed_m_s": 100.0, "start_s": 0.0} | kwargs
     with pytest.raises(FlexlvError, match=message):
         one_minus_cosine_gust([0.0, 1.0], **args)
 
@@ -123,11 +132,11 @@ def test_gust_sweep_refuses_bad_lengths_naming_them(lengths):
         gust_sweep(np.linspace(0.0, 3.0, 31), 1.0, lengths, 100.0)
 
 
-@pytest.mark.parametrize("kwargs, message", [(dict(speed_m_s=-1.0), "^speed_m_s must be > 0"),
-                                             (dict(start_s=np.nan), "^start_s must be a finite"),
-                                             (dict(t=[0.0]), "^time grid t must be")])
+@pytest.mark.parametrize("kwargs, message", [({"speed_m_s": -1.0}, "^speed_m_s must be > 0"),
+                                             ({"start_s": np.nan}, "^start_s must be a finite"),
+                                             ({"t": [0.0]}, "^time grid t must be")])
 def test_gust_sweep_refusals_name_the_field(kwargs, message):
-    args = dict(t=np.linspace(0.0, 3.0, 31), amplitude_m_s=1.0, lengths_m=[100.0], speed_m_s=100.0) | kwargs
+    args = {"t": np.linspace(0.0, 3.0, 31), "amplitude_m_s": 1.0, "lengths_m": [100.0], "speed_m_s": 100.0} | kwargs
     with pytest.raises(FlexlvError, match=message):
         gust_sweep(**args)
 
@@ -156,7 +165,7 @@ def test_scale_length_refusal_names_the_field():
 
 @pytest.mark.parametrize("field", ["speed_m_s", "scale_length_m", "sigma_m_s"])
 def test_psd_and_filter_refusals_name_the_field(field):
-    args = dict(speed_m_s=300.0, scale_length_m=500.0, sigma_m_s=1.0) | {field: -2.0}
+    args = {"speed_m_s": 300.0, "scale_length_m": 500.0, "sigma_m_s": 1.0} | {field: -2.0}
     with pytest.raises(FlexlvError, match=f"^{field} must be > 0"):
         dryden_psd([0.0, 1.0], **args)
     with pytest.raises(FlexlvError, match=f"^{field} must be > 0"):
@@ -171,7 +180,7 @@ def test_filter_signal_names():
 
 def test_discretisation_noise_factor_is_the_lower_cholesky_factor_of_the_step_covariance():
     h = dryden_filter(200.0, 300.0, 1.3)
-    ad, gd, c, p = dryden_discretisation(h, 0.2)
+    ad, gd, _c, p = dryden_discretisation(h, 0.2)
     # stationarity of the exactly sampled process: P = Ad P Ad^T + Qd, so Qd = P - Ad P Ad^T
     qd = p - ad @ p @ ad.T
     np.testing.assert_allclose(gd @ gd.T, qd, rtol=0, atol=1e-12 * np.abs(qd).max())   # observed 2e-16 rel
@@ -203,7 +212,7 @@ def test_record_equals_the_recursion_from_a_stationary_start(record):
 
 
 def test_record_json(record):
-    t, rec = record
+    _t, rec = record
     d = rec.to_json()
     assert set(d) == {"sigma_m_s", "scale_length_m", "speed_m_s", "altitude_m", "seed", "n_samples", "dt_s",
                       "sample_rms_m_s"}
@@ -225,9 +234,16 @@ def test_record_on_the_shortest_grid_and_uniformity_tolerance():
         dryden_turbulence(t, 250.0, 300.0, sigma_m_s=1.0)
 
 
-@pytest.mark.parametrize("kwargs, message", [(dict(scale_length_m=-1.0), "^scale_length_m must be > 0"),
-                                             (dict(t=[0.0]), "^time grid t must be")])
+@pytest.mark.parametrize("kwargs, message", [({"scale_length_m": -1.0}, "^scale_length_m must be > 0"),
+                                             ({"t": [0.0]}, "^time grid t must be")])
 def test_turbulence_refusals_name_the_field(kwargs, message):
-    args = dict(t=[0.0, 0.1, 0.2], speed_m_s=250.0, altitude_m=300.0, sigma_m_s=1.0) | kwargs
+    args = {"t": [0.0, 0.1, 0.2], "speed_m_s": 250.0, "altitude_m": 300.0, "sigma_m_s": 1.0} | kwargs
     with pytest.raises(FlexlvError, match=message):
         dryden_turbulence(**args)
+
+
+@pytest.mark.xfail(strict=True, reason="bug: one_minus_cosine_gust does not validate t; a NaN time gives 0 m/s "
+                                       "silently instead of a FlexlvError naming t")
+def test_gust_refuses_a_nan_time():
+    with pytest.raises(FlexlvError, match="t"):
+        one_minus_cosine_gust([0.0, np.nan], 5.0, 100.0, 100.0)
