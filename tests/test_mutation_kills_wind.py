@@ -89,7 +89,7 @@ def test_profile_refuses_a_missing_altitude():
 def test_gust_default_entry_time_is_zero():
     t = np.linspace(0.0, 2.0, 201)
     np.testing.assert_allclose(one_minus_cosine_gust(t, 4.0, 150.0, 100.0), _gust(t, 4.0, 150.0, 100.0, 0.0),
-                               rtol=0, atol=1e-13)   # observed 0
+                               rtol=0, atol=1e-14)   # observed 0
 
 
 @pytest.mark.parametrize("kwargs, message", [({"amplitude_m_s": np.nan}, "^amplitude_m_s must be a finite"),
@@ -107,7 +107,7 @@ def test_gust_sweep_signals_json_and_edges():
     lengths = [0.5, 100.0, 200.0]
     s = gust_sweep(t, -3.0, lengths, 100.0, 0.5, response=lambda tt, u: 2.0 * u)
     for sig, length in zip(s.signals, lengths):
-        np.testing.assert_allclose(sig, _gust(t, -3.0, length, 100.0, 0.5), rtol=0, atol=1e-13)   # observed 0
+        np.testing.assert_allclose(sig, _gust(t, -3.0, length, 100.0, 0.5), rtol=0, atol=1e-14)   # observed 0
     np.testing.assert_allclose(s.peaks, 6.0 * np.array([np.max(np.abs(_gust(t, 1.0, L, 100.0, 0.5)))
                                                         for L in lengths]), rtol=1e-14)
     assert s.amplitude_m_s == -3.0 and s.speed_m_s == 100.0 and s.start_s == 0.5
@@ -117,7 +117,7 @@ def test_gust_sweep_signals_json_and_edges():
     # no response: peaks None, no worst length in the JSON
     s0 = gust_sweep(t, 2.0, [100.0], 100.0)
     assert s0.start_s == 0.0     # the documented default entry time
-    np.testing.assert_allclose(s0.signals[0], _gust(t, 2.0, 100.0, 100.0, 0.0), rtol=0, atol=1e-13)
+    np.testing.assert_allclose(s0.signals[0], _gust(t, 2.0, 100.0, 100.0, 0.0), rtol=0, atol=1e-14)   # observed 0
     assert s0.to_json() == {"lengths_m": [100.0], "amplitude_m_s": 2.0, "speed_m_s": 100.0, "start_s": 0.0,
                             "peaks": None}
     # a gust that ends exactly at the last time, or between the last two, fits the grid
@@ -155,7 +155,7 @@ def _lv_ft(h_ft):
 def test_scale_length_floor_and_band_edges(h_ft):
     # the linear band has slope 0.75 while the low-altitude formula's is ~0.0123 at 1000 ft: 1000.5 ft tells
     # them apart by 0.37 ft; past 2000 ft the value is held at 1750 ft
-    assert dryden_scale_length_m(h_ft * FT) == pytest.approx(_lv_ft(h_ft) * FT, rel=1e-12)
+    assert dryden_scale_length_m(h_ft * FT) == pytest.approx(_lv_ft(h_ft) * FT, rel=1e-14)   # observed 0
 
 
 def test_scale_length_refusal_names_the_field():
@@ -183,7 +183,7 @@ def test_discretisation_noise_factor_is_the_lower_cholesky_factor_of_the_step_co
     ad, gd, _c, p = dryden_discretisation(h, 0.2)
     # stationarity of the exactly sampled process: P = Ad P Ad^T + Qd, so Qd = P - Ad P Ad^T
     qd = p - ad @ p @ ad.T
-    np.testing.assert_allclose(gd @ gd.T, qd, rtol=0, atol=1e-12 * np.abs(qd).max())   # observed 2e-16 rel
+    np.testing.assert_allclose(gd @ gd.T, qd, rtol=0, atol=4e-15 * np.abs(qd).max())   # observed 3.6e-16 rel
     assert np.allclose(np.triu(gd, 1), 0.0)
 
 
@@ -207,7 +207,7 @@ def test_record_equals_the_recursion_from_a_stationary_start(record):
     for k in range(t.size):
         y.append((c @ x).item())
         x = ad @ x + gd @ e[:, k]
-    np.testing.assert_allclose(rec.v_m_s, y, rtol=0, atol=1e-12)   # observed ~1e-15
+    np.testing.assert_allclose(rec.v_m_s, y, rtol=0, atol=5e-14)   # observed 7.0e-15 (sigma 1.7 m/s)
     assert rec.v_m_s[0] != 0.0     # stationary from the first sample, not started at rest
 
 
@@ -218,7 +218,7 @@ def test_record_json(record):
                       "sample_rms_m_s"}
     assert (d["sigma_m_s"], d["scale_length_m"], d["speed_m_s"], d["altitude_m"], d["seed"], d["n_samples"]) == \
         (1.7, 120.0, 250.0, 300.0, 11, 40)
-    assert d["dt_s"] == pytest.approx(0.05, rel=1e-12)
+    assert d["dt_s"] == pytest.approx(0.05, rel=3e-14)   # observed 3.6e-15 (5.05 - 5.0)
     assert d["sample_rms_m_s"] == pytest.approx(np.sqrt(np.sum(rec.v_m_s * rec.v_m_s) / 40), rel=1e-14)
     json.dumps(d)
 
