@@ -242,8 +242,8 @@ def test_turbulence_refusals_name_the_field(kwargs, message):
         dryden_turbulence(**args)
 
 
-@pytest.mark.xfail(strict=True, reason="bug: one_minus_cosine_gust does not validate t; a NaN time gives 0 m/s "
-                                       "silently instead of a FlexlvError naming t")
+# a NaN time used to give 0 m/s silently (found by the mutation triage, fixed in wind.py)
 def test_gust_refuses_a_nan_time():
-    with pytest.raises(FlexlvError, match="t"):
-        one_minus_cosine_gust([0.0, np.nan], 5.0, 100.0, 100.0)
+    for bad in ([0.0, np.nan], [np.inf]):
+        with pytest.raises(FlexlvError, match=r"^one_minus_cosine_gust\(\): t must be finite"):
+            one_minus_cosine_gust(bad, 5.0, 100.0, 100.0)

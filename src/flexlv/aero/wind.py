@@ -210,6 +210,9 @@ def one_minus_cosine_gust(t, amplitude_m_s: float, length_m: float, speed_m_s: f
     [0.0, 10.0, 0.0, 0.0]
     """
     t = np.asarray(t, dtype=float)
+    # no-mutate: added after the triage (docs/mutation/wind.md), so the function's mutant names still hold
+    if not np.all(np.isfinite(t)):  # pragma: no mutate
+        raise FlexlvError("one_minus_cosine_gust(): t must be finite times (s); a NaN or infinite time was given")
     a = _finite(amplitude_m_s, "amplitude_m_s")
     length = _positive(length_m, "length_m")
     v = _positive(speed_m_s, "speed_m_s")
