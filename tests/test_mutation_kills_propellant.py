@@ -9,13 +9,18 @@ full).  Triage: ``docs/mutation/propellant.md``.
 """
 
 import math
-import tomllib
 
 import numpy as np
 import pytest
 
 import flexlv
-from flexlv.flight import MassProperties, mass_flow_kg_s, mass_properties, remaining_propellant_kg, thrust_N
+from flexlv.flight import (
+    MassProperties,
+    mass_flow_kg_s,
+    mass_properties,
+    remaining_propellant_kg,
+    thrust_N,
+)
 from flexlv.vehicle import G0_M_S2, Vehicle
 from flexlv.vehicle.elements import Engine
 from flexlv.vehicle.propellant import Jettison, Tank, burn_schedule, flight_mass_moments
@@ -116,8 +121,10 @@ F_AUX = 20000.0 / 40.0
 
 
 @pytest.fixture(scope="module")
-def veh():
-    return Vehicle.from_dict(tomllib.loads(TEXT))
+def veh(tmp_path_factory):
+    path = tmp_path_factory.mktemp("kills_propellant") / "k.toml"
+    path.write_text(TEXT)
+    return Vehicle.from_toml(path)
 
 
 def column(mu, a, b):
@@ -146,7 +153,7 @@ def test_mass_moments_are_the_sum_of_structure_masses_and_liquid_columns(veh):
     assert m.dtype == s1.dtype == s2.dtype == np.float64
     for k, t in enumerate(ts):
         ref = by_hand(t)
-        # observed: relative differences below 3e-16
+        # observed: 0 (the same sums in another order would differ by round-off, ~1e-16)
         assert (m[k], s1[k], s2[k]) == pytest.approx(ref, rel=1e-13)
         assert flight_mass_moments(veh, float(t)) == pytest.approx(ref, rel=1e-13)
     # the same through mass_properties: mass centre and pitch inertia about it
@@ -159,14 +166,16 @@ def test_mass_moments_are_the_sum_of_structure_masses_and_liquid_columns(veh):
 
 
 def test_a_part_jettisoned_while_burning_leaves_with_its_remaining_propellant(veh):
-    before = remaining_propellant_kg(veh, T_JET * (1 - 1e-12))["st"]
-    assert before == pytest.approx(20000.0 - F_AUX * T_JET, rel=1e-10)  # 5000 kg still in the tank
+    t_before = T_JET * (1 - 1e-12)
+    before = remaining_propellant_kg(veh, t_before)["st"]
+    assert before == pytest.approx(20000.0 - F_AUX * t_before, rel=1e-13)  # 5000 kg still in the tank; observed 0
     rem = remaining_propellant_kg(veh, [T_JET, 35.0])
     assert np.array_equal(rem["st"], [0.0, 0.0])
     assert remaining_propellant_kg(veh, T_JET)["st"] == 0.0
-    drop = mass_properties(veh, T_JET * (1 - 1e-12)).mass_kg - mass_properties(veh, T_JET).mass_kg
-    # side structure + its distributed and lumped masses + what is left in its tank
-    assert drop == pytest.approx(2710.0 * 0.3 * 12.0 + 25.0 * 3.0 + 500.0 + 5000.0, rel=1e-9)
+    drop = mass_properties(veh, t_before).mass_kg - mass_properties(veh, T_JET).mass_kg
+    # side structure + its distributed and lumped masses + what is left in its tank (+ 3e-8 kg of the core's
+    # propellant burnt in the last 3e-11 s: observed relative difference 2.3e-12)
+    assert drop == pytest.approx(2710.0 * 0.3 * 12.0 + 25.0 * 3.0 + 500.0 + 5000.0, rel=2e-11)
 
 
 def test_scalar_times_give_floats_and_json_is_plain(veh):
@@ -213,7 +222,7 @@ def test_two_cutoffs_with_propellant_left():
     assert pb.part == "core" and pb.load_kg == 1e5 and pb.burnout_s == 30.0
     assert pb.times_s == (0.0, 20.0, 30.0)
     r20 = 1e5 - 2 * F1 * 20.0
-    assert pb.remaining_kg == pytest.approx((1e5, r20, r20 - F1 * 10.0), rel=1e-14)
+    assert pb.remaining_kg == pytest.approx((1e5, r20, r20 - F1 * 10.0), rel=1e-14)  # observed exact
     # every time something changes, the early jettison included
     assert sch.breakpoints_s() == (0.5, 20.0, 30.0)
 
@@ -222,7 +231,7 @@ def test_a_residue_below_one_kilogram_stays():
     load = F1 * 50.0 + 0.5  # half a kilogram left at the cut-off, far from "empty" (0.5 / F1 = 1.5 ms)
     pb = burn_schedule([eng("A", 50.0)], [tank(load)], []).parts["core"]
     assert pb.times_s == (0.0, 50.0)
-    assert pb.remaining_kg[1] == pytest.approx(0.5, abs=1e-9)  # observed 5.0e-12 kg off (round-off of load)
+    assert pb.remaining_kg[1] == pytest.approx(0.5, abs=1e-10)  # observed exact; round-off of a 17 t load is 4e-12 kg
 
 
 def test_a_burn_time_equal_to_load_over_flow_empties_the_tank_exactly():
@@ -271,5 +280,5 @@ def test_the_column_top_is_exactly_the_tank_top_when_full():
     tk = Tank("t", "core", 0.3, 0.9, 1.0)
     assert 0.3 + (0.9 - 0.3) * 1.0 != 0.9  # the interpolation formula would miss the top by round-off
     assert tk.column_top_m(1.0) == 0.9 and tk.column_top_m(1.5) == 0.9
-    assert tk.column_top_m(0.5) == pytest.approx(0.6, rel=1e-15)
+    assert tk.column_top_m(0.5) == pytest.approx(0.6, rel=1e-15)  # observed 1.9e-16
     assert math.isclose(tk.column_top_m(0.0), 0.3)
