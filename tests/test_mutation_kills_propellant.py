@@ -252,11 +252,10 @@ def test_tank_empty_at_one_engines_cutoff_stops_the_others_there():
     assert pb.times_s == (0.0, 20.0) and pb.remaining_kg == (load, 0.0) and pb.burnout_s == 20.0
 
 
-@pytest.mark.xfail(strict=True, reason="bug: a stated burn time longer than the propellant lasts is accepted "
-                                       "when the tank runs dry exactly at another engine's cut-off")
+# this was accepted, B silently stopped at 20 s (found by the mutation triage, fixed in burn_schedule)
 def test_a_burn_time_past_the_dry_time_is_refused_even_at_another_cutoff():
     load = 2 * F1 * 20.0  # empty at 20 s, when A cuts off; B claims 50 s
-    with pytest.raises(flexlv.VehicleError, match=r"engines\[1\] \('B'\).burn_time_s"):
+    with pytest.raises(flexlv.VehicleError, match=r"engines\[1\] \('B'\).burn_time_s = 50 s is longer .* 20 s"):
         burn_schedule([eng("A", 20.0), eng("B", 50.0)], [tank(load)], [])
 
 

@@ -288,6 +288,16 @@ def burn_schedule(engines, tanks, jettisons, source: str | None = None) -> BurnS
             times.append(t)
             remaining.append(p)
             if p == 0.0:
+                # an engine still stated to burn past the dry time (no-mutate: added after the mutation triage,
+                # docs/mutation/propellant.md, so the function's mutant names still hold)
+                hi = t * (1 + BURN_TIME_RTOL)  # pragma: no mutate
+                late = [(i, e) for i, e in ies if e.name in active and hi < cut[e.name] < math.inf]  # pragma: no mutate
+                if late:  # pragma: no mutate
+                    i, e = late[0]  # pragma: no mutate
+                    raise VehicleError(
+                        f"engines[{i}] ({e.name!r}).burn_time_s{w} = {e.burn_time_s:g} s is longer than the "
+                        f"propellant of part {part!r} allows: {load:g} kg lasts {t:g} s at these flows; shorten "
+                        f"burn_time_s, or load more propellant")
                 for n in active:
                     stops[n] = t
                 break
