@@ -75,7 +75,7 @@ MODULES = {
     "load_relief": (["src/flexlv/autopilot/load_relief.py"], ["test_maxq"]),
     "loads": (["src/flexlv/loads.py"], ["test_loads"]),
     "coefficient_plant": (["src/flexlv/coefficient_plant.py"], ["test_coefficient_plant"]),
-    "aeroelastic": (["src/flexlv/aeroelastic.py"], ["test_aeroelastic"]),
+    "aeroelastic": (["src/flexlv/aeroelastic.py"], ["test_aeroelastic", "test_mutation_kills_aeroelastic_flight"]),
     # the vehicle in flight (issue 14) and the air (issue 15); the plot modules draw figures, not numerics
     "propellant": (["src/flexlv/vehicle/propellant.py", "src/flexlv/flight/depletion.py"],
                    ["test_propellant", "test_variable_mass_ascent", "test_flight_models"]),
