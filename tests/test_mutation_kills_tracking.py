@@ -258,8 +258,9 @@ def test_to_json_without_times():
     assert js["mac"] == [[None, None, None], [None, 1.0, None]]
 
 
-@pytest.mark.xfail(strict=True, reason="bug: non-finite shapes are accepted; a NaN or inf entry gives MAC nan or 0 "
-                                       "and a silently wrong tracking instead of a FlexlvError naming shapes[k]")
+@pytest.mark.xfail(strict=True, reason="bug: non-finite shapes are accepted; a NaN or inf entry makes every MAC of "
+                                       "that shape 0 (the mode is reported lost, a new track starts) instead of a "
+                                       "FlexlvError naming shapes[k]")
 @pytest.mark.parametrize("bad", [np.nan, np.inf])
 def test_non_finite_shapes_are_refused(bad):
     S = E3[:, :2].copy()
