@@ -258,12 +258,10 @@ def test_to_json_without_times():
     assert js["mac"] == [[None, None, None], [None, 1.0, None]]
 
 
-@pytest.mark.xfail(strict=True, reason="bug: non-finite shapes are accepted; a NaN or inf entry makes every MAC of "
-                                       "that shape 0 (the mode is reported lost, a new track starts) instead of a "
-                                       "FlexlvError naming shapes[k]")
+# a NaN or inf shape made every MAC of it 0 silently (found by the mutation triage, fixed in track_modes)
 @pytest.mark.parametrize("bad", [np.nan, np.inf])
 def test_non_finite_shapes_are_refused(bad):
     S = E3[:, :2].copy()
     S[0, 0] = bad
-    with pytest.raises(FlexlvError, match=r"shapes\[1\]"):
+    with pytest.raises(FlexlvError, match=r"^track_modes: shapes\[1\] has non-finite entries"):
         track_modes([E3[:, :2], S], [E3, E3])

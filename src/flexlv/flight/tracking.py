@@ -337,6 +337,10 @@ def track_modes(shapes: Sequence[np.ndarray], masses: Sequence | None, dof_label
     for k, s in enumerate(shapes):
         if s.ndim != 2:
             raise FlexlvError(f"track_modes: shapes[{k}] must be a 2-D array (DoFs x modes), got {s.ndim}-D")
+        # no-mutate: added after the mutation triage (docs/mutation/tracking.md), so the mutant names still hold
+        if not np.all(np.isfinite(s)):  # pragma: no mutate
+            raise FlexlvError(f"track_modes: shapes[{k}] has non-finite entries (NaN or inf); give the mode shapes "
+                              f"of a solved eigenproblem")
     if masses is not None and len(masses) != n_times:
         raise FlexlvError(f"track_modes: {len(masses)} mass matrices for {n_times} frozen times; give one per time")
     for k, s in enumerate(shapes):
