@@ -11,17 +11,19 @@ one discretisation, the system names ``<name>_t<time>``, and the refusals (each 
 
 from __future__ import annotations
 
+from itertools import pairwise
+from math import factorial
+
 import control
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-import flexlv.flight.ltv as ltv
 from flexlv.errors import FlexlvError
-from flexlv.flight import frozen_modal_systems, interpolated_response
+from flexlv.flight import frozen_modal_systems, interpolated_response, ltv
 
-_P = dict(k=4.0, c=0.3, b=1.0, cy=(1.0, 0.2), d=0.05)
-_Q = dict(k=9.0, c=0.6, b=1.5, cy=(0.8, -0.1), d=0.1)
+_P = {"k": 4.0, "c": 0.3, "b": 1.0, "cy": (1.0, 0.2), "d": 0.05}
+_Q = {"k": 9.0, "c": 0.6, "b": 1.5, "cy": (0.8, -0.1), "d": 0.1}
 
 
 def _osc(k, c, b, cy, d):
@@ -51,7 +53,7 @@ def _dop853(times, params, T, x0):
     # piecewise between the kinks of A(t) (the frozen times), so that the adaptive steps need not find them
     edges = np.unique(np.r_[T[0], [t for t in times if T[0] < t < T[-1]], T[-1]])
     X, x = [], np.asarray(x0, float)
-    for a, b in zip(edges[:-1], edges[1:]):
+    for a, b in pairwise(edges):
         sel = (T >= a) & ((T < b) if b < T[-1] else (T <= b))
         sol = solve_ivp(rhs, (a, b), x, method="DOP853", rtol=1e-11, atol=1e-13, dense_output=True)
         X.append(sol.sol(T[sel]))
@@ -89,7 +91,7 @@ def test_a_frozen_run_costs_one_discretisation(monkeypatch):
         calls.clear()
         r = interpolated_response([0.0, 1.0, 2.0], systems, T, _u(T), X0=[0.2, -0.1])
         assert len(calls) == 1
-        assert np.abs(r.outputs - ref.outputs).max() < 1e-13  # observed 3.3e-16
+        assert np.abs(r.outputs - ref.outputs).max() < 1e-14  # observed 1.0e-15
 
 
 def test_chain_of_integrators_is_a_polynomial():
@@ -101,10 +103,11 @@ def test_chain_of_integrators_is_a_polynomial():
     sys = control.ss(A, B, np.eye(n), np.zeros((n, 1)))
     T = np.linspace(0.0, 2.0, 5)
     r = interpolated_response([0.0], [sys], T, 1.0)
-    from math import factorial
     exact = np.array([T ** (n - i) / factorial(n - i) for i in range(n)])
     rel = np.abs(r.states[:, 1:] - exact[:, 1:]) / exact[:, 1:]
-    assert rel.max() < 1e-13, rel.max()  # observed 4.4e-16
+    # observed 4.0e-16; the bound is above scipy's expm (2.1e-14 here), the other exact exponential the module
+    # may take; a wrong Taylor coefficient of degree 13 or 14 gives 2.4e-4
+    assert rel.max() < 1e-13, rel.max()
 
 
 def test_coupling_through_unit_entries_and_blocks_of_different_sizes():
@@ -117,7 +120,7 @@ def test_coupling_through_unit_entries_and_blocks_of_different_sizes():
     for sys in (dense, mixed):
         ref = control.forced_response(sys, T, U, X0=0.3)
         r = interpolated_response([0.0], [sys], T, U, X0=0.3)
-        assert np.abs(r.outputs - ref.outputs).max() < 1e-13, np.abs(r.outputs - ref.outputs).max()  # obs. 2e-16
+        assert np.abs(r.outputs - ref.outputs).max() < 6e-14, np.abs(r.outputs - ref.outputs).max()  # obs. 6.0e-15
 
 
 def test_hold_blocks_start_at_the_first_sample():
@@ -139,7 +142,8 @@ def test_hold_blocks_start_at_the_first_sample():
         X.extend(resp.states.T[1:])
         x = resp.states[:, -1]
     X = np.array(X).T
-    assert np.abs(r.states - X).max() < 1e-13, np.abs(r.states - X).max()  # observed 1.1e-16
+    err = np.abs(r.states - X).max()
+    assert err < 5e-15, err  # observed 4.7e-16
 
 
 def test_a_single_input_given_as_a_row():
@@ -214,3 +218,20 @@ def test_frozen_modal_systems_refusals_name_the_mode_and_field():
     times, systems = frozen_modal_systems(_data(times_s=[0.0, None]), ["u"], ["y"])
     with pytest.raises(FlexlvError, match="times_s contains non-finite"):
         interpolated_response(times, systems, np.linspace(0.0, 1.0, 3), 0.0)
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+@pytest.mark.xfail(strict=True, reason="bug: a NaN or inf in a frozen system's matrices gives NaN outputs silently "
+                                       "(with RuntimeWarnings from the exponential), no FlexlvError")
+def test_a_non_finite_frozen_matrix_is_refused():
+    bad = control.ss([[0.0, 1.0], [-4.0, -0.3]], [[0.0], [np.nan]], [[1.0, 0.0]], [[0.0]], inputs="u", outputs="y",
+                     states=["p", "v"])
+    with pytest.raises(FlexlvError, match=r"systems\[1\]"):
+        interpolated_response([0.0, 1.0], [_osc(**_P), bad], np.linspace(0.0, 1.0, 5), 1.0)
+
+
+@pytest.mark.xfail(strict=True, reason="bug: frozen_modal_systems accepts a NaN input_gain (or output_shape) and "
+                                       "returns systems with NaN matrices, no FlexlvError")
+def test_frozen_modal_systems_refuse_a_non_finite_gain():
+    with pytest.raises(FlexlvError, match="input_gain"):
+        frozen_modal_systems(_data(input_gain=[[[1.0], [0.2]], [[np.nan], [0.3]]]), ["u"], ["y"])
