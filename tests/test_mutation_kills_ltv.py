@@ -220,18 +220,15 @@ def test_frozen_modal_systems_refusals_name_the_mode_and_field():
         interpolated_response(times, systems, np.linspace(0.0, 1.0, 3), 0.0)
 
 
-@pytest.mark.filterwarnings("ignore::RuntimeWarning")
-@pytest.mark.xfail(strict=True, reason="bug: a NaN or inf in a frozen system's matrices gives NaN outputs silently "
-                                       "(with RuntimeWarnings from the exponential), no FlexlvError")
+# NaN outputs came out silently (found by the mutation triage, fixed in _check_systems)
 def test_a_non_finite_frozen_matrix_is_refused():
     bad = control.ss([[0.0, 1.0], [-4.0, -0.3]], [[0.0], [np.nan]], [[1.0, 0.0]], [[0.0]], inputs="u", outputs="y",
                      states=["p", "v"])
-    with pytest.raises(FlexlvError, match=r"systems\[1\]"):
+    with pytest.raises(FlexlvError, match=r"^systems\[1\] \(t = 1 s\) has non-finite entries"):
         interpolated_response([0.0, 1.0], [_osc(**_P), bad], np.linspace(0.0, 1.0, 5), 1.0)
 
 
-@pytest.mark.xfail(strict=True, reason="bug: frozen_modal_systems accepts a NaN input_gain (or output_shape) and "
-                                       "returns systems with NaN matrices, no FlexlvError")
+# NaN matrices came out silently (found by the mutation triage, fixed in frozen_modal_systems)
 def test_frozen_modal_systems_refuse_a_non_finite_gain():
-    with pytest.raises(FlexlvError, match="input_gain"):
+    with pytest.raises(FlexlvError, match=r"^modal_data\['input_gain'\] has non-finite entries .* at t = "):
         frozen_modal_systems(_data(input_gain=[[[1.0], [0.2]], [[np.nan], [0.3]]]), ["u"], ["y"])

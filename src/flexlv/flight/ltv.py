@@ -88,6 +88,10 @@ def _check_systems(times_s, systems) -> tuple[np.ndarray, list]:
             raise FlexlvError(f"systems[{k}] must be a control.StateSpace, got {type(sys).__name__}")
         if not sys.isctime(strict=True):
             raise FlexlvError(f"systems[{k}] is a discrete-time system (dt = {sys.dt}); give continuous-time systems")
+        # no-mutate: added after the mutation triage (docs/mutation/ltv.md), so the function's mutant names still hold
+        if not all(np.all(np.isfinite(getattr(sys, x))) for x in "ABCD"):  # pragma: no mutate
+            raise FlexlvError(f"systems[{k}] (t = {times[k]:g} s) has non-finite entries (NaN or inf) in its "
+                              f"A, B, C or D matrix; give finite frozen systems")
         for what in ("state", "input", "output"):
             a, b = getattr(ref, f"{what}_labels"), getattr(sys, f"{what}_labels")
             if list(a) != list(b):
@@ -467,6 +471,11 @@ def frozen_modal_systems(modal_data, inputs: Sequence[str], outputs: Sequence[st
         k, m = np.argwhere(~(np.isfinite(freq) & (freq > 0)))[0]
         raise FlexlvError(f"modal_data['freq_rad'] of mode {labels[m]!r} at t = {times[k]:g} s is {freq[k, m]!r}: "
                           f"a mode missing at a frozen time cannot be interpolated; drop it from the tracked set")
+    # no-mutate: added after the mutation triage (docs/mutation/ltv.md), so the function's mutant names still hold
+    for key, arr in (("input_gain", gain), ("output_shape", shape)):  # pragma: no mutate
+        if not np.all(np.isfinite(arr)):  # pragma: no mutate
+            raise FlexlvError(f"modal_data[{key!r}] has non-finite entries (NaN or inf) at t = "
+                              f"{times[np.argwhere(~np.isfinite(arr))[0][0]]:g} s; give finite mode shapes and gains")
     systems = []
     for k in range(n_k):
         damp = modal_damping_coefficients(np.r_[0.0, freq[k]], 1, np.r_[damping] if np.ndim(damping) else damping)[1:]
