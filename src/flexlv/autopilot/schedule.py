@@ -143,7 +143,8 @@ class ScheduledAutopilot:
         Times where the vehicle changes topology (jettisons): :meth:`at`
         never interpolates across them.
     filter_kind : str
-        The filter recipe (:data:`FILTER_KINDS`).
+        The filter recipe (:data:`FILTER_KINDS`), or ``"custom"`` when
+        :func:`schedule_autopilot` was given ``filters=``.
     """
 
     times_s: np.ndarray
@@ -217,7 +218,7 @@ class ScheduledAutopilot:
         return replace(a, kp=lerp(a.kp, b.kp), kd=lerp(a.kd, b.kd), gain=lerp(a.gain, b.gain), filters=filters)
 
     def rows(self) -> list[dict]:
-        """One row per frozen time: ``t_s``, ``mu``, ``gain``, ``kp``, ``kd``, filter sections (Hz)."""
+        """One row per frozen time: ``t_s``, ``mu_per_s2``, ``gain``, ``kp``, ``kd``, filter sections (Hz)."""
         out = []
         for t, ap, mu, src in zip(self.times_s, self.autopilots, self.mu, self.notch_source):
             row = {"t_s": float(t), "mu_per_s2": float(mu), "gain": float(ap.gain), "kp": float(ap.kp),
