@@ -333,7 +333,7 @@ def test_from_dict_refusals_name_the_field_and_file(path, value, start):
     assert _msg(e).startswith(start), _msg(e)
 
 
-def test_refusals_without_a_file_name_none():
+def test_a_refusal_without_a_file_names_no_file():
     with pytest.raises(FlexlvError) as e:
         AeroTable.from_dict({"components": []})
     assert _msg(e).startswith("aero.reference_area_m2 is missing")
