@@ -58,7 +58,7 @@ def test_cylinder_alone_has_no_normal_force_and_no_centre_of_pressure():
 def test_nodal_forces_keep_the_resultant_and_the_moment():
     t = slender_body_distribution([0.0, 15.0, 20.0, 45.0, 55.0], [1.5 * R, 1.5 * R, R, R, 0.0])
     d = t.normal_force_distribution(0.0, 3.0e4)
-    z = np.linspace(0.0, 55.0, 12)           # nodes that do not coincide with the segment ends
+    z = np.linspace(0.0, 55.0, 13)           # nodes that do not coincide with the inner segment ends
     f = d.nodal_forces(z)
     assert f.sum() == pytest.approx(3.0e4 * t.reference_area_m2 * t.cn_alpha(0.0), rel=1e-12)
     assert d.total_N_per_rad == pytest.approx(f.sum(), rel=1e-12)

@@ -407,3 +407,26 @@ def test_phase_crossover_at_zero_frequency_reads_L_at_zero():
     # at gain 6 the closed loop 7 s has its pole at s = 0
     m = loop_margins((S - 0.5) / (S + 3))
     assert m.gain_margins == ((0.0, pytest.approx(20 * np.log10(6.0), abs=1e-12)),) and m.closed_loop_stable
+
+
+def test_no_gain_margin_within_round_off_of_an_undamped_pole():
+    # found by the mutation triage: the state-space form listed (30.00000000000028 rad/s, -206.8 dB) next to the
+    # undamped pole at 30 rad/s, where |L| is infinite; the tf form did not.  Both forms must give the same list,
+    # and the crossover's gain margin is -20 log10 |L(j w)| with w a root of Im L = 0 (checked here).
+    L = (1 + 1.4 * S) / (S / 25 + 1) ** 2 * (1 / S**2 + 0.02 / (S**2 + 900))
+    tf_gm, ss_gm = loop_margins(L).gain_margins, loop_margins(control.ss(L)).gain_margins
+    assert len(tf_gm) == len(ss_gm) == 1
+    (w, g), = ss_gm
+    assert w == pytest.approx(tf_gm[0][0], rel=1e-9) and g == pytest.approx(tf_gm[0][1], abs=1e-9)
+    Lw = complex(L(1j * w))
+    assert abs(Lw.imag) <= 1e-9 * abs(Lw) and Lw.real < 0 and g == pytest.approx(-20 * np.log10(abs(Lw)), abs=1e-9)
+
+
+def test_a_loop_real_and_negative_everywhere_has_one_phase_crossover():
+    # found by the mutation triage: L = -2 listed every one of the grid's 2000 samples as a phase crossover.
+    # Closed form: one crossover (at omega = 0), GM = -20 log10 2; 1 + L = -1 has no zero, so the loop is stable.
+    m = loop_margins(control.tf(-2, 1))
+    assert m.gain_margins == ((0.0, pytest.approx(-20 * np.log10(2.0), abs=1e-12)),) and m.closed_loop_stable
+    # -2/(s + 1): the same single crossover at 0, and the closed loop (s - 1) is unstable
+    m = loop_margins(control.tf(-2, [1, 1]))
+    assert m.gain_margins == ((0.0, pytest.approx(-20 * np.log10(2.0), abs=1e-12)),) and not m.closed_loop_stable

@@ -358,7 +358,14 @@ def _crossovers(lp: _Loop, w, H, axis_w):
     for k in sp:
         if straddles(w[k], w[k + 1]):
             continue
+        # added after the mutation triage (docs/mutation/loop_margins.md), no-mutate so the mutant names hold:
+        # samples on the negative real axis one after another (L real over an interval) are one crossover
+        if k > 0 and im[k] == 0 and im[k - 1] == 0 and H.real[k - 1] < 0:  # pragma: no mutate
+            continue  # pragma: no mutate
         x = float(w[k]) if im[k] == 0 else _root(sin_arg, w[k], w[k + 1])
+        # and L is infinite at an imaginary-axis pole: a root found within round-off of one is not a crossover
+        if x is not None and np.any(np.abs(axis_w - x) <= 1e-9 * x):  # pragma: no mutate
+            continue  # pragma: no mutate
         if x is not None and lp.jw(x)[0].real < -NEGLIGIBLE_GAIN and (not wp or x > wp[-1] * (1 + 1e-12)):
             wp.append(x)
     return wc, wp
@@ -555,6 +562,10 @@ def loop_margins(L, omega=None, *, n_base: int = 2000, n_cluster: int = 81,
         if not n0:  # L(0) finite: on the negative real axis it is a phase crossover at omega = 0
             L0 = lp.at(0.0)[0]
             if L0.real < 0 and abs(L0.imag) <= 1e-12 * abs(L0):
+                # the grid's first sample still on the axis is the same crossover (added after the mutation
+                # triage, no-mutate so the mutant names hold)
+                if wp and wp[0] == w[0] and H[0].imag == 0:  # pragma: no mutate
+                    wp = wp[1:]  # pragma: no mutate
                 wp = [0.0] + wp
         N = _winding_lti(lp, w, H, n0, axis_w)
     Hc = lp.jw(np.array(wc)) if wc else np.array([])
