@@ -24,7 +24,12 @@ import pytest
 
 import flexlv
 from flexlv.aero import AeroTable
-from flexlv.aeroelastic import _sensor, aero_matrices, aeroelastic_plant, nodal_normal_forces
+from flexlv.aeroelastic import (
+    _sensor,
+    aero_matrices,
+    aeroelastic_plant,
+    nodal_normal_forces,
+)
 from flexlv.errors import FlexlvError
 
 L, RHO, AREA, I_SEC, E = 6.0, 2700.0, 0.01, 1e-5, 70e9
@@ -92,12 +97,13 @@ def hand(fem, rows):
     Psi = np.column_stack([drift, rotation] + modes)
     K = fem.K.toarray() if hasattr(fem.K, "toarray") else np.asarray(fem.K)
     omega2 = np.array([m @ K @ m for m in modes])
-    return dict(n=n, Ka=Ka, Ca=Ca, bw=bw, Psi=Psi, omega2=omega2, gKa=Psi.T @ Ka @ Psi, gCa=Psi.T @ Ca @ Psi,
-                gbw=Psi.T @ bw, cw=cw)
+    return {"n": n, "Ka": Ka, "Ca": Ca, "bw": bw, "Psi": Psi, "omega2": omega2, "gKa": Psi.T @ Ka @ Psi,
+            "gCa": Psi.T @ Ca @ Psi,
+            "gbw": Psi.T @ bw, "cw": cw}
 
 
 def _plant(fem, table, **kw):
-    args = dict(speed_m_s=V, q_bar_Pa=Q_BAR, mach=MACH, sensor_z_m=2.0, n_modes=2)
+    args = {"speed_m_s": V, "q_bar_Pa": Q_BAR, "mach": MACH, "sensor_z_m": 2.0, "n_modes": 2}
     args.update(kw)
     return aeroelastic_plant(fem, table, **args)
 
@@ -147,16 +153,16 @@ def test_nodal_forces_go_to_each_components_part():
 def test_aero_matrices_assembled_node_by_node(fem, table, hand):
     am = aero_matrices(fem, table, mach=MACH, q_bar_Pa=Q_BAR, speed_m_s=V)
     scale = hand["n"].max()
-    assert np.abs(am.stiffness - hand["Ka"]).max() <= 1e-14 * scale       # observed 0
-    assert np.abs(am.damping - hand["Ca"]).max() <= 1e-14 * scale / V
-    assert np.abs(am.wind - hand["bw"]).max() <= 1e-14 * scale
+    assert np.abs(am.stiffness - hand["Ka"]).max() <= 1e-16 * scale       # observed 4.4e-16 N/m (scale 75 N)
+    assert np.abs(am.damping - hand["Ca"]).max() <= 1e-16 * scale / V      # observed 6.9e-18 N s/m
+    assert np.abs(am.wind - hand["bw"]).max() <= 1e-16 * scale             # observed 4.4e-16 N
     assert np.abs(am.nodal_force_N_per_rad @ hand["cw"].T - hand["n"]).max() <= 1e-13 * scale
     assert am.total_N_per_rad == pytest.approx(QS * (CN_NOSE + CN_BODY), rel=1e-14)
     assert (am.speed_m_s, am.mach, am.q_bar_Pa) == (V, MACH, Q_BAR)
     assert all(type(x) is float for x in (am.speed_m_s, am.mach, am.q_bar_Pa))
     # V > 0 is the only limit: a slow 0.5 m/s is valid, 0 and a bool are refused naming the argument
     slow = aero_matrices(fem, table, mach=MACH, q_bar_Pa=Q_BAR, speed_m_s=0.5)
-    assert np.abs(slow.damping - hand["Ca"] * V / 0.5).max() <= 1e-14 * scale / 0.5
+    assert np.abs(slow.damping - hand["Ca"] * V / 0.5).max() <= 1e-15 * scale / 0.5
     for bad in (0.0, True, float("nan")):
         with pytest.raises(FlexlvError, match="speed_m_s"):
             aero_matrices(fem, table, mach=MACH, q_bar_Pa=Q_BAR, speed_m_s=bad)
@@ -189,9 +195,9 @@ def _first_order(M, C, K, B, V_, sigma, phi):
 
 def _check_plant(p, fem, hand, *, thrust, axial, zeta, K_aero, C_aero, b_wind):
     Psi = hand["Psi"]
-    assert np.abs(p.shapes - Psi).max() <= 1e-12                          # observed 1.2e-14 (rigid rotation)
-    assert np.abs(p.part_shapes - np.asarray(fem.part_displacements(Psi))).max() <= 1e-12
-    assert np.abs(p.mass - np.diag([MASS, INERTIA, 1.0, 1.0])).max() <= 1e-12 * INERTIA   # observed 2e-14 relative
+    assert np.abs(p.shapes - Psi).max() <= 1e-13                          # observed 1.2e-14 (rigid rotation)
+    assert np.abs(p.part_shapes - np.asarray(fem.part_displacements(Psi))).max() <= 1e-13
+    assert np.abs(p.mass - np.diag([MASS, INERTIA, 1.0, 1.0])).max() <= 2e-14 * INERTIA   # observed 2.5e-15 rel.
     omega2 = hand["omega2"]
     K = np.zeros((4, 4))
     K[2:, 2:] = np.diag(omega2)
@@ -201,21 +207,22 @@ def _check_plant(p, fem, hand, *, thrust, axial, zeta, K_aero, C_aero, b_wind):
     C[2:, 2:] = np.diag(2 * zeta * np.sqrt(omega2))
     C += C_aero
     B = np.column_stack([-thrust * Psi[np.flatnonzero(hand["cw"][0])[0]], b_wind])   # gimbal force at the base
-    assert np.abs(p.stiffness - K).max() <= 1e-9 * np.abs(K).max()        # observed 4e-16 relative
-    assert np.abs(p.damping - C).max() <= 1e-9 * np.abs(C).max()
-    assert np.abs(p.inputs - B).max() <= 1e-12 * np.abs(B).max()
-    assert np.abs(p.aero_stiffness - hand["gKa"]).max() <= 1e-12 * np.abs(hand["gKa"]).max()
-    assert np.abs(p.aero_damping - hand["gCa"]).max() <= 1e-12 * np.abs(hand["gCa"]).max()
-    assert np.abs(p.aero_wind - hand["gbw"]).max() <= 1e-12 * np.abs(hand["gbw"]).max()
+    # relative errors observed: K 3.2e-15, C 2.5e-15, B 5.7e-16, Psi^T K_a Psi 6.1e-15, Psi^T C_a Psi 1.4e-15
+    assert np.abs(p.stiffness - K).max() <= 3e-14 * np.abs(K).max()
+    assert np.abs(p.damping - C).max() <= 3e-14 * np.abs(C).max()
+    assert np.abs(p.inputs - B).max() <= 1e-14 * np.abs(B).max()
+    assert np.abs(p.aero_stiffness - hand["gKa"]).max() <= 6e-14 * np.abs(hand["gKa"]).max()
+    assert np.abs(p.aero_damping - hand["gCa"]).max() <= 3e-14 * np.abs(hand["gCa"]).max()
+    assert np.abs(p.aero_wind - hand["gbw"]).max() <= 1e-14 * np.abs(hand["gbw"]).max()
     # the sensor at 2 m: rotation and w of each mode there
     modes = Psi[:, 2:].T
     sigma = np.array([m @ fem.output_matrix("theta", 2.0) for m in modes])
     phi = np.array([m @ fem.output_matrix("w", 2.0) for m in modes])
     A, Bs, Cm, Dm = _first_order(np.diag([MASS, INERTIA, 1.0, 1.0]), C, K, B, V, sigma, phi)
     sys = p.system
-    assert np.abs(sys.A - A).max() <= 1e-9 * np.abs(A).max()
-    assert np.abs(sys.B - Bs).max() <= 1e-9 * np.abs(Bs).max()
-    assert np.abs(sys.C - Cm).max() <= 1e-12 and np.array_equal(sys.D, Dm)
+    assert np.abs(sys.A - A).max() <= 3e-14 * np.abs(A).max()             # observed 3.0e-15 relative
+    assert np.abs(sys.B - Bs).max() <= 1e-14 * np.abs(Bs).max()           # observed 1.8e-16
+    assert np.abs(sys.C - Cm).max() <= 1e-15 and np.array_equal(sys.D, Dm)   # observed 0
     assert list(sys.state_labels) == ["z", "zdot", "theta", "thetadot", "eta_mode4", "etadot_mode4",
                                       "eta_mode5", "etadot_mode5"]
     assert list(sys.input_labels) == ["delta", "alpha_w"]
@@ -257,19 +264,19 @@ def test_the_documented_masks_of_the_aero_terms(fem, table, hand, elastic_aero, 
         C[:, 1] = 0.0
     _check_plant(p, fem, hand, thrust=T_NOMINAL, axial=0.0, zeta=0.005, K_aero=K, C_aero=C, b_wind=b)
     # the generalised aerodynamic matrices are recorded whole, whatever the flags
-    assert np.abs(p.aero_stiffness - hand["gKa"]).max() <= 1e-12 * np.abs(hand["gKa"]).max()
+    assert np.abs(p.aero_stiffness - hand["gKa"]).max() <= 6e-14 * np.abs(hand["gKa"]).max()
 
 
-def test_no_air_is_the_structural_plant(fem, table):
+def test_no_air_is_the_structural_plant(fem, table, hand):
     p = _plant(fem, table, q_bar_Pa=0.0)
     assert not p.aero_stiffness.any() and not p.aero_damping.any() and not p.aero_wind.any()
     K = np.zeros((4, 4))
     K[0, 1] = T_NOMINAL                    # the thrust tilted with the attitude, the only rigid-body stiffness
-    assert np.allclose(p.stiffness[:2], K[:2], rtol=0, atol=1e-12)
-    # the bending blocks: omega^2 and 2 zeta omega of the free-free beam's modes, nothing coupling them
-    w = np.array([m.freq_rad for m in p.coefficients.modes])
-    assert np.allclose(p.stiffness[2:, 2:], np.diag(w ** 2), rtol=1e-12, atol=0)
-    assert np.allclose(p.damping, np.diag([0.0, 0.0, *(0.01 * w)]), rtol=1e-12, atol=0)
+    K[2:, 2:] = np.diag(hand["omega2"])    # the free-free beam's Phi^T K Phi, nothing coupling the modes
+    C = np.diag([0.0, 0.0, *(0.01 * np.sqrt(hand["omega2"]))])
+    assert np.abs(p.stiffness - K).max() <= 1e-14 * K.max()     # observed 0
+    assert np.abs(p.damping - C).max() <= 1e-14 * C.max()       # observed 0
+    assert not p.inputs[:, 1].any()        # no wind input without air
 
 
 def test_bad_input_names_the_argument(fem, table):
