@@ -164,7 +164,7 @@ def test_aero_matrices_assembled_node_by_node(fem, table, hand):
     slow = aero_matrices(fem, table, mach=MACH, q_bar_Pa=Q_BAR, speed_m_s=0.5)
     assert np.abs(slow.damping - hand["Ca"] * V / 0.5).max() <= 1e-15 * scale / 0.5
     for bad in (0.0, True, float("nan")):
-        with pytest.raises(FlexlvError, match="speed_m_s"):
+        with pytest.raises(FlexlvError, match="^speed_m_s must"):
             aero_matrices(fem, table, mach=MACH, q_bar_Pa=Q_BAR, speed_m_s=bad)
 
 
@@ -282,7 +282,7 @@ def test_no_air_is_the_structural_plant(fem, table, hand):
 def test_bad_input_names_the_argument(fem, table):
     for kw, word in (({"elastic_aero": "no"}, "elastic_aero"), ({"pitch_damping": 1}, "pitch_damping"),
                      ({"mach": float("nan")}, "mach"), ({"mach": True}, "mach")):
-        with pytest.raises(FlexlvError, match=word):
+        with pytest.raises(FlexlvError, match=f"^{word} must"):   # the message starts with the argument's name
             _plant(fem, table, **kw)
 
 
