@@ -291,3 +291,19 @@ def test_sensor_default_is_the_study_station_else_15_m():
     study = flexlv.vehicle.StudySettings(sensor_z_m=4.5)
     assert _sensor(_beam(study=study), None) == 4.5
     assert _sensor(_beam(study=study), 1.0) == 1.0
+
+
+def test_rigid_divergence_pole_is_the_static_margin_cubic_root(fem, table):
+    """Coefficient form (no elastic aero, no pitch-rate term): the divergence root of the rigid cubic, in closed form.
+
+    With N = q S C_N_alpha and l = x_cp - x_cg the static margin (the centre of pressure ahead):
+    m z'' = -N (theta + z'/V) - T theta and I theta'' = N l (theta + z'/V), so
+    det = s (m I s^3 + (I N / V) s^2 - m N l s + T N l / V) (the N^2 l / V terms cancel).
+    """
+    N = QS * (CN_NOSE + CN_BODY)
+    ell = (CN_NOSE * 5.0 + CN_BODY * 2.5) / (CN_NOSE + CN_BODY) - Z_CG
+    roots = np.roots([MASS * INERTIA, INERTIA * N / V, -MASS * N * ell, T_NOMINAL * N * ell / V])
+    p = _plant(fem, table, elastic_aero=False, pitch_damping=False)
+    lam = np.linalg.eigvals(p.system.A)
+    assert lam.real.max() == pytest.approx(roots.real.max(), rel=4e-13)   # observed 3.6e-14
+    assert roots.real.max() < np.sqrt(N * ell / INERTIA)                  # the drift lag slows the pure sqrt(A6)
