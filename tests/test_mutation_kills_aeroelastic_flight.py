@@ -67,8 +67,10 @@ def drag_ascent(vehicle, fast_ascent):
 
 @pytest.fixture(scope="module")
 def plant4(vehicle, free_ascent):
-    """Four bending modes damped at 0.5: the modes' poles are far from the imaginary axis and well apart."""
-    return aeroelastic_pitch_plant(vehicle, T, n_modes=4, ascent=free_ascent, damping=0.5)
+    """Four bending modes (mode4, 5, 7, 8: 31, 95, 175, 201 rad/s), heavily damped so that the poles are far
+    from the imaginary axis; modes 7 and 8 damped at 0.8 and 0.7532 put their poles on nearly one ray from the
+    origin, 24 rad/s apart (a hard case for telling the two apart)."""
+    return aeroelastic_pitch_plant(vehicle, T, n_modes=4, ascent=free_ascent, damping=[0.5, 0.5, 0.8, 0.7532])
 
 
 def _conditions(ascent, t):
