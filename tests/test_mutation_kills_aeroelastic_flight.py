@@ -22,7 +22,11 @@ import pytest
 import flexlv
 import flexlv.trajectory
 from flexlv.aero import flight_conditions
-from flexlv.aeroelastic import aeroelastic_pitch_plant, aeroelastic_plant, pitch_coefficients_along_flight
+from flexlv.aeroelastic import (
+    aeroelastic_pitch_plant,
+    aeroelastic_plant,
+    pitch_coefficients_along_flight,
+)
 
 T = 60.0   # s: supersonic (Mach 1.06), q_bar 37 kPa, both boosters on
 
@@ -254,7 +258,7 @@ def test_along_the_flight_is_the_single_point_plant(vehicle, drag_ascent):
     ref = aeroelastic_pitch_plant(vehicle, T, n_modes=0, ascent=drag_ascent, drag=True).coefficients
     c = along.coefficients[0]
     assert c.modes == () or len(c.modes) == 0
-    q, mach, V, _ = _conditions(drag_ascent, T)
+    q, mach, _, _ = _conditions(drag_ascent, T)
     assert c.axial_force_N == pytest.approx(_axial(vehicle, mach, q), rel=1e-12) and c.q_bar_Pa == q
     js = along.to_json()
     keys = ("A6", "K1", "a1", "a3", "a4", "V", "q_bar_Pa", "cn_alpha_per_rad", "centre_of_pressure_z_m",
