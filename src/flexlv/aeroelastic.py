@@ -291,8 +291,10 @@ class AeroelasticPlant:
     def mode_poles(self, system: control.StateSpace | None = None) -> dict:
         """Frequency (Hz) and damping ratio of each bending mode's pole pair in a plant.
 
-        Each mode's pole is the eigenvalue whose eigenvector has the largest
-        share on that mode's ``eta, etadot`` states.
+        Each mode's pole is the upper-half-plane eigenvalue of ``system.A``
+        nearest the mode's structural pole (the aerodynamic terms move it
+        little).  For a closed loop that moves a mode far, check the result
+        against the eigenvectors.
 
         Parameters
         ----------
