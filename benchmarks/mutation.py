@@ -83,7 +83,7 @@ MODULES = {
     "frozen": (["src/flexlv/flight/frozen.py"], ["test_flight_models", "test_mode_tracking"]),
     "ltv": (["src/flexlv/flight/ltv.py"], ["test_ltv_response", "test_flight_responses"]),
     "direct": (["src/flexlv/flight/direct.py"], ["test_direct_response"]),
-    "flight_responses": (["src/flexlv/flight/responses.py"], ["test_flight_responses", "test_flight_study"]),
+    "flight_responses": (["src/flexlv/flight/responses.py"], ["test_flight_responses", "test_flight_study", "test_mutation_kills_flight_responses_plots"]),
     "atmosphere": (["src/flexlv/aero/atmosphere.py"], ["test_atmosphere", "test_drag"]),
     "aero_distribution": (["src/flexlv/aero/distribution.py", "src/flexlv/vehicle/aero.py"],
                           ["test_aero_distribution", "test_aeroelastic"]),
