@@ -215,3 +215,37 @@ def test_frozen_pitch_plants_fix_the_rigid_sign(frozen_models):
         _same_plant(q, p)
     with pytest.raises(FlexlvError, match="three rigid modes"):
         frozen_pitch_plants(_Flipped(frozen_models, swap_rigid=True))
+
+
+class _Edited(_Flipped):
+    """FlightModels whose aligned data has one mode unseen by the attitude and rate sensors at some frozen times
+    (a rotation node at the sensor) and, optionally, one time's gimbal gains scaled (units are arbitrary)."""
+
+    def __init__(self, fm, label, unseen_at, gain_scale_at=None):
+        super().__init__(fm)
+        self._label, self._unseen, self._scale = label, unseen_at, gain_scale_at
+
+    def aligned_modal_data(self, *args, **kwargs):
+        d = dict(self._fm.aligned_modal_data(*args, **kwargs))
+        g, s = np.array(d["input_gain"]), np.array(d["output_shape"])
+        j = list(d["mode_labels"]).index(self._label)
+        for k in self._unseen:
+            s[k, :2, j] = 0.0  # the accelerometer row keeps seeing it
+        if self._scale is not None:
+            k, c = self._scale
+            g[k] *= c
+        d["input_gain"], d["output_shape"] = g, s
+        return d
+
+
+def test_frozen_pitch_plants_keep_the_modes_pitch_plant_keeps(frozen_models):
+    """pitch_plant's rule at each frozen time (excited by the gimbal and seen by the attitude/rate sensors,
+    relative to that time's largest coupling), a mode kept when it is coupled at any time."""
+    fm = frozen_models
+    labels = frozen_pitch_plants(fm, n_modes=4)[0].modal.mode_labels
+    assert labels == ("rigid_pitch", "mode1", "mode2", "mode4")
+    unseen = frozen_pitch_plants(_Edited(fm, "mode2", unseen_at=[0, 1]), n_modes=4)
+    assert all(q.modal.mode_labels == ("rigid_pitch", "mode1", "mode4") for q in unseen)
+    # seen at 40 s only, where the gains are 1e-14 of those at 0 s: the per-time relative rule still keeps it
+    once = frozen_pitch_plants(_Edited(fm, "mode2", unseen_at=[0], gain_scale_at=(1, 1e-14)), n_modes=4)
+    assert all(q.modal.mode_labels == labels for q in once)
