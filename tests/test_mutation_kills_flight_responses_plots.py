@@ -104,7 +104,7 @@ def _loop(t, scale):
 @pytest.fixture(scope="module")
 def closed_loop():
     t = np.linspace(0.0, 4.0, 9)
-    a, ref = _loop(t, 1.0), _loop(np.linspace(0.0, 4.0, 5), 1.3)
+    a, ref = _loop(t, 1.0), _loop(np.linspace(0.5, 4.0, 6), 1.3)  # times off the sample indices
     mk = lambda reference, t_ref: TimeVaryingClosedLoop(t, a.theta_cmd, a.theta, a.delta, None,
                                                         np.array([0.0, 2.0, 4.0]), (), (), (), reference, t_ref)
     return mk(ref, 30.0), mk(None, None)
