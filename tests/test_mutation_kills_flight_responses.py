@@ -46,8 +46,8 @@ def test_f_maps_non_finite_to_none():
 
 def test_jettison_mapping_json_keys_and_values():
     j = _strict(JettisonMapping(np.float64(101.77), np.int64(20), np.int64(18), 3.5e-4, 0.25).to_json())
-    assert j == dict(time_s=101.77, n_modes_before=20, n_modes_after=18, residual_fraction=3.5e-4,
-                     residual_fraction_velocity=0.25)
+    assert j == {"time_s": 101.77, "n_modes_before": 20, "n_modes_after": 18, "residual_fraction": 3.5e-4,
+                     "residual_fraction_velocity": 0.25}
     j = _strict(JettisonMapping(1.0, 1, 1, np.nan, np.inf).to_json())
     assert j["residual_fraction"] is None and j["residual_fraction_velocity"] is None
 
@@ -167,13 +167,13 @@ def test_flight_response_json(tvfr):
     assert set(j) == {"method", "n_modes", "phases", "peak", "jettisons"}
     assert j["method"] == "fem" and j["n_modes"] == 2
     assert j["peak"] == {"w_nose": 4.0, "w_tail": 9.0}
-    assert j["jettisons"] == [dict(time_s=3.0, n_modes_before=2, n_modes_after=1, residual_fraction=1e-3,
-                                   residual_fraction_velocity=None)]
+    assert j["jettisons"] == [{"time_s": 3.0, "n_modes_before": 2, "n_modes_after": 1, "residual_fraction": 1e-3,
+                                   "residual_fraction_velocity": None}]
     assert j["phases"] == [
-        dict(t_start_s=0.0, t_end_s=3.0, n_times=4, inputs=["F_a", "F_b"], frozen_times_s=[0.0, 3.0],
-             mode_labels=["m1", "m2"], peak={"w_nose": 4.0, "w_tail": 0.3}),
-        dict(t_start_s=3.0, t_end_s=4.0, n_times=3, inputs=["F_a"], frozen_times_s=[3.0, 4.0],
-             mode_labels=["m1"], peak={"w_nose": 0.7, "w_tail": 9.0})]
+        {"t_start_s": 0.0, "t_end_s": 3.0, "n_times": 4, "inputs": ["F_a", "F_b"], "frozen_times_s": [0.0, 3.0],
+             "mode_labels": ["m1", "m2"], "peak": {"w_nose": 4.0, "w_tail": 0.3}},
+        {"t_start_s": 3.0, "t_end_s": 4.0, "n_times": 3, "inputs": ["F_a"], "frozen_times_s": [3.0, 4.0],
+             "mode_labels": ["m1"], "peak": {"w_nose": 0.7, "w_tail": 9.0}}]
 
 
 @pytest.mark.xfail(strict=True, raises=ValueError,
@@ -260,10 +260,10 @@ def test_interpolation_study_json():
     j = _strict(s.to_json())
     assert set(j) == {"rows", "output_labels", "windows_s", "dt_s", "method", "n_modes", "update_dt_s",
                       "direct_time_s", "peaks", "floor_note"}
-    assert j["rows"] == [dict(n_points=3, spacing_s=2.0, n_modes_used=12, max_error={"w_tip": 0.1, "w_mid": 0.2},
-                              time_s=0.3),
-                         dict(n_points=5, spacing_s=1.0, n_modes_used=11, max_error={"w_tip": 0.05, "w_mid": 0.01},
-                              time_s=0.4)]
+    assert j["rows"] == [{"n_points": 3, "spacing_s": 2.0, "n_modes_used": 12, "max_error": {"w_tip": 0.1, "w_mid": 0.2},
+                              "time_s": 0.3},
+                         {"n_points": 5, "spacing_s": 1.0, "n_modes_used": 11, "max_error": {"w_tip": 0.05, "w_mid": 0.01},
+                              "time_s": 0.4}]
     assert j["output_labels"] == ["w_tip", "w_mid"] and j["windows_s"] == [[0.0, 4.0]]
     assert j["dt_s"] == 5e-3 and j["method"] == "fem" and j["n_modes"] == 12 and j["update_dt_s"] == 0.25
     assert j["direct_time_s"] == 1.5 and j["peaks"] == {"w_tip": 0.02, "w_mid": 0.01} and j["floor_note"] == "note"
