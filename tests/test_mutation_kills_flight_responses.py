@@ -176,10 +176,7 @@ def test_flight_response_json(tvfr):
              "mode_labels": ["m1"], "peak": {"w_nose": 0.7, "w_tail": 9.0}}]
 
 
-@pytest.mark.xfail(strict=True, raises=ValueError,
-                   reason="bug: TimeVaryingFlightResponse.response() builds control.TimeResponseData without "
-                          "inputs or issiso, which python-control 0.10.2 refuses (\"Can't determine if system is "
-                          "SISO\") on every call; fix: pass issiso=False")
+# response() raised on every call (found by the mutation triage, fixed by issiso=False)
 def test_flight_response_as_one_response(tvfr):
     """The phases concatenated as one python-control response (docstring of ``response``)."""
     r = tvfr.response()

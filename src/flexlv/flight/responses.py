@@ -368,7 +368,10 @@ class TimeVaryingFlightResponse:
 
     def response(self) -> control.TimeResponseData:
         """The phases concatenated (outputs only) as one python-control response."""
+        # issiso: python-control cannot tell without inputs ("Can't determine if system is SISO"), so every call
+        # raised until the mutation triage found it
         return control.TimeResponseData(self.time, self.outputs, output_labels=self.output_labels,
+                                         issiso=False,  # pragma: no mutate
                                          title="Time-varying flight response (frozen-time plants, interpolated)")
 
     def peak(self) -> dict:
