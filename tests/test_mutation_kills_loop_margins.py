@@ -7,6 +7,7 @@ documented refinement rule checked on the returned response.
 """
 
 import json
+import warnings
 
 import control
 import matplotlib
@@ -430,3 +431,48 @@ def test_a_loop_real_and_negative_everywhere_has_one_phase_crossover():
     # -2/(s + 1): the same single crossover at 0, and the closed loop (s - 1) is unstable
     m = loop_margins(control.tf(-2, [1, 1]))
     assert m.gain_margins == ((0.0, pytest.approx(-20 * np.log10(2.0), abs=1e-12)),) and not m.closed_loop_stable
+
+
+def _notch_pair(a, b=None):
+    """3 a^3 / (s (s + a) (s + 2a)) (s^2 + 1.01 b^2) / (s^2 + b^2): an undamped pole at b (default a).
+
+    The second factor is real on the imaginary axis, (1.01 b^2 - w^2) / (b^2 - w^2), so the phase crossover of the
+    third-order part stays at a sqrt 2 and its GM is 20 log10(6 / 3) - 20 log10 of that factor there.
+    """
+    b = a if b is None else b
+    return 3 * a**3 / (S * (S + a) * (S + 2 * a)) * (S**2 + 1.01 * b * b) / (S**2 + b * b)
+
+
+def _notch_pair_gm(a, b=None):
+    b = a if b is None else b
+    return 20 * np.log10(2.0) - 20 * np.log10((1.01 * b * b - 2 * a * a) / (b * b - 2 * a * a))
+
+
+def test_phase_crossover_in_the_first_interval_of_a_grid_with_an_undamped_pole():
+    # after the fix (docs/mutation/loop_margins.md): the straddle test of interval k looks at [w_k, w_k+1] only;
+    # the crossover at sqrt 2 lies in the user grid's first interval [1.40, 1.43], the undamped pole (10 rad/s)
+    # inside the grid but far above that interval
+    L = _notch_pair(1.0, 10.0)
+    m = loop_margins(L, omega=[1.40, 1.43, 3.0, 9.0, 11.0, 100.0])
+    assert m.gain_margins[0] == (pytest.approx(np.sqrt(2), rel=1e-12),
+                                 pytest.approx(_notch_pair_gm(1.0, 10.0), abs=1e-9))
+    _check_gain_margins_on_axis(L, m)
+
+
+@pytest.mark.parametrize("a", [1e-2, 10.0])
+def test_user_grid_keeps_every_sample_off_an_undamped_pole(a):
+    # docstring: omega replaces the automatic grid (still refined); only a sample where L is infinite (within
+    # round-off, 1e-9 relative, of the undamped pole at a) is dropped.  A sample exactly at a is dropped (L(j a)
+    # is inf or round-off-large in the tf form: s^2 + a^2 = 0 there; observed inf for a = 10, 7e13 for a = 0.01),
+    # one 1e-6 (relative) away is kept, at both frequency scales.
+    L = _notch_pair(a)
+    om = a * np.array([0.1, 0.5, 1.0 - 1e-6, 1.0, 1.0 + 1e-6, 1.3, 3.0, 30.0])
+    with warnings.catch_warnings():  # 0 / 0 and 1 / 0 in python-control's polynomial ratio
+        warnings.simplefilter("ignore", RuntimeWarning)
+        assert abs(complex(L(1j * a))) > 1e12  # the tf itself is infinite at the pole, up to round-off
+    m = loop_margins(L, omega=om)
+    w, H = m.frequency_response
+    assert np.all(np.isfinite(H)) and not np.any(w == a)
+    assert np.all(np.isin(np.delete(om, 3), w))
+    assert m.gain_margins[0] == (pytest.approx(a * np.sqrt(2), rel=1e-12), pytest.approx(_notch_pair_gm(a), abs=1e-9))
+    _check_gain_margins_on_axis(L, m)
