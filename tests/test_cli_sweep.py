@@ -67,14 +67,13 @@ def test_option_value(cmd, opt, value, tiny, tmp_path, monkeypatch, capsys):
         import flexlv.studies.attitude as amod
         monkeypatch.setattr(amod, "robustness_sweep", functools.partial(
             amod.robustness_sweep, freq_scales=(1.0,), dampings=(0.005,), effectiveness=(1.0,)))
+        if opt == "--out":  # the folder logic is swept; the six figures are test_cli's
+            monkeypatch.setattr(amod.AttitudeStudy, "figures", lambda self: {})
     if cmd == "maxq":  # a short gust sweep and turbulence record (the full study: test_cli_flight, the report)
         import functools
         import flexlv.studies.maxq as mmod
         monkeypatch.setattr(mmod, "maxq_study", functools.partial(
             mmod.maxq_study, gust_lengths_m=[300.0, 3000.0, 30000.0], dryden_duration_s=4.0, relief_ratios=(0.0,)))
-    if cmd == "attitude" and opt == "--out":  # the folder logic is swept; the six figures are test_cli's
-        import flexlv.studies.attitude as amod
-        monkeypatch.setattr(amod.AttitudeStudy, "figures", lambda self: {})
     args = base_args(cmd, tiny)
     if cmd == "reproduce" and opt == "--out":  # the folder logic is swept; the build is test_report's
         import flexlv.report as rmod
