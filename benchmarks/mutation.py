@@ -73,7 +73,8 @@ MODULES = {
     "loop_margins": (["src/flexlv/autopilot/loop_margins.py"], ["test_loop_margins", "test_attitude"]),
     "schedule": (["src/flexlv/autopilot/schedule.py"], ["test_schedule", "test_mutation_kills_schedule_margins"]),
     "load_relief": (["src/flexlv/autopilot/load_relief.py"], ["test_maxq"]),
-    "loads": (["src/flexlv/loads.py"], ["test_loads", "test_maxq"]),
+    "loads": (["src/flexlv/loads.py"], ["test_loads", "test_maxq", "test_mutation_kills_loads_history",
+                                        "test_mutation_kills_loads_convergence"]),
     "coefficient_plant": (["src/flexlv/coefficient_plant.py"], ["test_coefficient_plant"]),
     "aeroelastic": (["src/flexlv/aeroelastic.py"], ["test_aeroelastic", "test_mutation_kills_aeroelastic_flight"]),
     # the vehicle in flight (issue 14) and the air (issue 15); the plot modules draw figures, not numerics

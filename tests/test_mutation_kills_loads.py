@@ -1,0 +1,4 @@
+"""Mutation kill tests for flexlv.loads; see docs/mutation/loads.md.
+
+Filled in by the mutation triage; each test names the mutants it kills and what it checks against.
+"""
