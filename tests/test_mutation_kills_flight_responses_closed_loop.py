@@ -113,6 +113,8 @@ def test_phase_frozen_times_given():
     assert np.array_equal(phase_frozen_times(0.0, 10.0, times_s=[0.5, 5.0, 9.5]), [0.0, 0.5, 5.0, 9.5, 10.0])
     t = phase_frozen_times(0.0, 10.0, times_s=[-3.0, -5e-10, 4.0, 10.0 + 5e-10, 20.0])
     assert np.array_equal(t, [0.0, 4.0, 10.0])  # outside the phase (even by 5e-10 s) dropped
+    t = phase_frozen_times(0, 10, times_s=[5])  # integer times: still times in s (float), as the uniform branch
+    assert t.dtype == np.float64 and t.tolist() == [0.0, 5.0, 10.0]
 
 
 # ------------------------------------------------------------------ _flight_delta
@@ -223,8 +225,9 @@ def test_closed_loop_hold_rule(spies, one, hold, to_loop, to_deflections):
 def test_closed_loop_t_ref(spies, one):
     with pytest.raises(FlexlvError, match="not a frozen time"):
         time_varying_closed_loop(FLIGHT, t_ref_s=0.5, **one.kw)
-    r = time_varying_closed_loop(FLIGHT, t_ref_s=np.nan, **one.kw)
+    r = time_varying_closed_loop(FLIGHT, t_ref_s=np.nan, **{**one.kw, "times_s": [0]})
     assert r.reference is None and r.t_ref_s is None and not spies.ref
+    assert r.frozen_times_s.dtype == np.float64 and r.frozen_times_s.tolist() == [0.0]  # an integer time given
 
 
 # ------------------------------------------------------------------ the commands: a chosen pitch program
