@@ -230,6 +230,22 @@ def test_closed_loop_t_ref(spies, one):
     assert r.frozen_times_s.dtype == np.float64 and r.frozen_times_s.tolist() == [0.0]  # an integer time given
 
 
+def test_closed_loop_plants_keep_n_modes_tracks(monkeypatch):
+    """``n_modes``: the elastic tracks considered. Over the whole first phase with 3 modes, 4 tracks are complete
+    (one enters the lowest three on the way; observed) and the 4th is coupled: the plants must still use the first 3."""
+    plants = []
+    monkeypatch.setattr(R, "flight_models", _memo_fm)
+    monkeypatch.setattr(R, "frozen_pitch_plants", _recorder(plants, R.frozen_pitch_plants))
+    monkeypatch.setattr(R, "interpolated_response", _stopper([]))
+    with pytest.raises(_Stop):
+        time_varying_closed_loop(FLIGHT, times_s=[0.0, B_MODEL], n_modes=3, dt_s=0.05)
+    fm = _memo_fm(FLIGHT, [0.0, B_MODEL], method="double-compatible", n_modes=3)
+    assert fm.tracking.complete_tracks().size == 4  # the case this test is for
+    allowed = {"rigid_pitch"} | {fm.labels[t] for t in fm.tracking.complete_tracks()[:3]}
+    (_, _, out), = plants
+    assert len(out) == 2 and all(set(p.modal.mode_labels) <= allowed for p in out), [p.modal.mode_labels for p in out]
+
+
 # ------------------------------------------------------------------ the commands: a chosen pitch program
 def test_closed_loop_commands_follow_the_pitch_program(monkeypatch):
     calls = []
