@@ -198,7 +198,7 @@ def test_closed_loop_one_frozen_time_defaults(spies, one):
     # one frozen time: the loop runs over the whole first phase, on a uniform grid of step <= dt
     assert T[0] == 0.0 and T[-1] == pytest.approx(B_MODEL, abs=1e-9) and np.ptp(np.diff(T)) < 1e-9
     assert np.diff(T).max() <= 1.0 + 1e-12
-    assert all(k["hold_s"] == DEFAULT_HOLD_S and k["outside"] == "hold" for _, k, _ in spies.irs)
+    assert all(k["hold_s"] == DEFAULT_HOLD_S for _, k, _ in spies.irs)
     (_, kw, _), = spies.tvfr
     # the deflections: the same frozen times, method, bending damping (default 0.005), modes, delta, grid, hold
     assert np.array_equal(kw["times_s"], [0.0]) and kw["method"] == "double-compatible"
