@@ -18,6 +18,7 @@ once per distinct request (a memo in front of ``flight_models``).
 from __future__ import annotations
 
 import dataclasses
+import functools
 from types import SimpleNamespace
 
 import numpy as np
@@ -55,6 +56,23 @@ def _memo_fm(vehicle, times, method="double-compatible", n_modes=None, **kw):
     return _FM_CACHE[key]
 
 
+def _short_errors(test):
+    """Report an exception escaping the code as a one-line failure of the test itself.
+
+    Formatting a traceback through the mutation run's mutated copy of responses.py (every mutant inline) takes
+    pytest ~13 s per failure; the rechecks kill ~40 mutants that way. A passing test is unaffected.
+    """
+    @functools.wraps(test)
+    def run(*args, **kwargs):
+        try:
+            return test(*args, **kwargs)
+        except AssertionError:
+            raise
+        except Exception as e:  # noqa: BLE001 - turned into the test's own failure, with its type and message
+            raise AssertionError(f"{type(e).__name__}: {e}"[:2000]) from None
+    return run
+
+
 class _Stop(Exception):
     """Raised by a spy that ends the run once it has recorded its call."""
 
@@ -75,6 +93,7 @@ def _recorder(calls, real, result=None):
 
 
 # ------------------------------------------------------------------ phase_spans
+@_short_errors
 def test_phase_spans_of_the_flight_and_its_windows():
     assert phase_spans(FLIGHT) == [(0.0, JET, B_MODEL), (JET, END, END)]  # the docstring: from 0, split at the jettison
     # a window starting at the jettison is one phase (no empty phase before it)
@@ -92,12 +111,15 @@ def test_phase_spans_of_the_flight_and_its_windows():
 
 @pytest.mark.xfail(strict=True, reason="bug: a window ending at a jettison keeps the post-jettison model at its end "
                                        "(b_model = b, not b - JETTISON_PRE_S as documented)")
+@_short_errors
 def test_phase_spans_window_ending_at_the_jettison_ends_before_it():
-    assert len(FLIGHT.at_time(JET).parts) < len(FLIGHT.at_time(B_MODEL).parts)  # at the jettison instant the parts are gone
+    # at the jettison instant the jettisoned parts are gone (paper_flight: 3 parts before, 1 at t_j)
+    assert len(FLIGHT.at_time(JET).parts) < len(FLIGHT.at_time(B_MODEL).parts)
     assert phase_spans(FLIGHT, 0.0, JET) == [(0.0, JET, B_MODEL)]
 
 
 # ------------------------------------------------------------------ phase_frozen_times
+@_short_errors
 def test_phase_frozen_times_uniform():
     # ceil((b - a) / spacing) + 1 equally spaced points, both ends included (docstring)
     assert np.allclose(phase_frozen_times(100.0, 112.0, 5.0), [100.0, 104.0, 108.0, 112.0], rtol=0, atol=1e-12)
@@ -108,6 +130,7 @@ def test_phase_frozen_times_uniform():
             phase_frozen_times(0.0, 10.0, bad)
 
 
+@_short_errors
 def test_phase_frozen_times_given():
     # the ends, and the given times strictly inside the phase
     assert np.array_equal(phase_frozen_times(0.0, 10.0, times_s=[0.5, 5.0, 9.5]), [0.0, 0.5, 5.0, 9.5, 10.0])
@@ -118,6 +141,7 @@ def test_phase_frozen_times_given():
 
 
 # ------------------------------------------------------------------ _flight_delta
+@_short_errors
 def test_flight_delta_interpolates_and_refuses_a_short_trajectory():
     traj = SimpleNamespace(t=np.array([1.0, 2.0, 3.0]), delta=np.array([0.1, 0.2, 0.4]))
     assert np.allclose(_flight_delta(None, np.array([1.0, 1.5, 2.5, 3.0]), traj), [0.1, 0.15, 0.3, 0.4],
@@ -128,9 +152,10 @@ def test_flight_delta_interpolates_and_refuses_a_short_trajectory():
 
 
 # ------------------------------------------------------------------ _phase_plants
+@_short_errors
 def test_phase_plants_models_and_systems():
     v = flexlv.paper_vehicle()
-    U, names = R.thrust_inputs(v, np.zeros(3))
+    _U, names = R.thrust_inputs(v, np.zeros(3))
     fm, times, systems, n_use = _phase_plants(v, [0.0, 10.0], "free-interface", list(names), ["w_nose"], 0.01, 2)
     assert fm.method == "free-interface" and n_use == 2
     assert fm.n_modes == 2 + R._TRACK_BUFFER  # tracked with the buffer above the modes used
@@ -138,11 +163,12 @@ def test_phase_plants_models_and_systems():
     assert all(s.nstates == 2 * n_use for s in systems)  # [omega eta; eta'] of the n_use modes only
     # a model too small for the buffer: tracks only the modes used, with the method asked for
     n_all = fm.models[0].n_dofs - 3
-    fm2, _, systems2, n2 = _phase_plants(v, [0.0, 10.0], "free-interface", list(names), ["w_nose"], 0.01, n_all - 1)
+    fm2, _, _systems2, n2 = _phase_plants(v, [0.0, 10.0], "free-interface", list(names), ["w_nose"], 0.01, n_all - 1)
     assert fm2.method == "free-interface" and fm2.n_modes == n_all - 1 and n2 == n_all - 1
 
 
 # ------------------------------------------------------------------ time_varying_closed_loop: refusals, frozen times
+@_short_errors
 def test_closed_loop_refusals_and_frozen_times(monkeypatch):
     calls = []
     monkeypatch.setattr(R, "flight_models", _stopper(calls))
@@ -156,15 +182,15 @@ def test_closed_loop_refusals_and_frozen_times(monkeypatch):
         with pytest.raises(FlexlvError, match="beyond the first flight phase"):
             time_varying_closed_loop(FLIGHT, times_s=times)
     # accepted: n_iter = 2, the phase's last model time, a single frozen time; default: every 5 s over the phase
-    for kw, expect in [(dict(times_s=[0.0, 1.0], n_iter=2), [0.0, 1.0]), (dict(times_s=[0.0, B_MODEL]), [0.0, B_MODEL]),
-                       (dict(times_s=[0.0]), [0.0]),
-                       (dict(), np.linspace(0.0, B_MODEL, int(np.ceil(B_MODEL / 5.0)) + 1))]:
+    for kw, expect in [({"times_s": [0.0, 1.0], "n_iter": 2}, [0.0, 1.0]),
+                       ({"times_s": [0.0, B_MODEL]}, [0.0, B_MODEL]), ({"times_s": [0.0]}, [0.0]),
+                       ({}, np.linspace(0.0, B_MODEL, int(np.ceil(B_MODEL / 5.0)) + 1))]:
         calls.clear()
         with pytest.raises(_Stop):
             time_varying_closed_loop(FLIGHT, method="free-interface", n_modes=2, **kw)
         (args, kwargs), = calls
         assert np.allclose(args[1], expect, rtol=0, atol=1e-9) and len(args[1]) == len(expect), args[1]
-        assert kwargs == dict(method="free-interface", n_modes=2)
+        assert kwargs == {"method": "free-interface", "n_modes": 2}
     assert len(calls[0][0][1]) == 22  # 101.77 s every <= 5 s
 
 
@@ -186,10 +212,11 @@ def one():
     (101.77 s) in 102 steps."""
     fm = _memo_fm(FLIGHT, [0.0], method="double-compatible", n_modes=2)
     plant, = R.frozen_pitch_plants(fm, n_modes=2)
-    return SimpleNamespace(fm=fm, kw=dict(times_s=[0.0], n_modes=2, dt_s=1.0,
-                                          autopilots=[flexlv.autopilot.design_autopilot(plant).without_filter()]))
+    return SimpleNamespace(fm=fm, kw={"times_s": [0.0], "n_modes": 2, "dt_s": 1.0,
+                                      "autopilots": [flexlv.autopilot.design_autopilot(plant).without_filter()]})
 
 
+@_short_errors
 def test_closed_loop_one_frozen_time_defaults(spies, one):
     with pytest.raises(_Stop):  # stopped at the reference loop
         time_varying_closed_loop(FLIGHT, **one.kw)
@@ -214,6 +241,7 @@ def test_closed_loop_one_frozen_time_defaults(spies, one):
 
 
 @pytest.mark.parametrize("hold, to_loop, to_deflections", [(0, None, 0), (0.5, 0.5, 0.5)])
+@_short_errors
 def test_closed_loop_hold_rule(spies, one, hold, to_loop, to_deflections):
     # "as time_varying_flight_response": 0 re-evaluates at every step (None to interpolated_response)
     with pytest.raises(_Stop):
@@ -222,6 +250,7 @@ def test_closed_loop_hold_rule(spies, one, hold, to_loop, to_deflections):
     assert spies.tvfr[0][1]["hold_s"] == to_deflections
 
 
+@_short_errors
 def test_closed_loop_t_ref(spies, one):
     with pytest.raises(FlexlvError, match="not a frozen time"):
         time_varying_closed_loop(FLIGHT, t_ref_s=0.5, **one.kw)
@@ -230,6 +259,7 @@ def test_closed_loop_t_ref(spies, one):
     assert r.frozen_times_s.dtype == np.float64 and r.frozen_times_s.tolist() == [0.0]  # an integer time given
 
 
+@_short_errors
 def test_closed_loop_plants_keep_n_modes_tracks(monkeypatch):
     """``n_modes``: the elastic tracks considered. Over the whole first phase with 3 modes, 4 tracks are complete
     (one enters the lowest three on the way; observed) and the 4th is coupled: the plants must still use the first 3."""
@@ -247,6 +277,7 @@ def test_closed_loop_plants_keep_n_modes_tracks(monkeypatch):
 
 
 # ------------------------------------------------------------------ the commands: a chosen pitch program
+@_short_errors
 def test_closed_loop_commands_follow_the_pitch_program(monkeypatch):
     calls = []
     monkeypatch.setattr(R, "flight_models", _memo_fm)
@@ -275,12 +306,18 @@ def run():
         irs = []
         mp.setattr(R, "flight_models", _memo_fm)
         mp.setattr(R, "interpolated_response", _recorder(irs, R.interpolated_response))
-        r = time_varying_closed_loop(FLIGHT, times_s=[0.0, 8.25], method="free-interface", dt_s=0.05, n_modes=2,
-                                     sensor_z=20.0, bending_damping=0.02, n_iter=2, t_ref_s=8.25)
+        try:  # an error here is reported by the tests as their failure (see _short_errors)
+            r = time_varying_closed_loop(FLIGHT, times_s=[0.0, 8.25], method="free-interface", dt_s=0.05, n_modes=2,
+                                         sensor_z=20.0, bending_damping=0.02, n_iter=2, t_ref_s=8.25)
+        except Exception as e:  # noqa: BLE001
+            return e
     return r, irs
 
 
+@_short_errors
 def test_closed_loop_run(run):
+    if isinstance(run, Exception):
+        raise run
     r, irs = run
     T = np.linspace(0.0, 8.25, 166)
     assert np.allclose(r.time, T, rtol=0, atol=1e-12) and np.array_equal(r.frozen_times_s, [0.0, 8.25])
@@ -307,11 +344,15 @@ def test_closed_loop_run(run):
     assert len(r.reference.iteration_changes) == 2
 
 
+@_short_errors
 def test_closed_loop_autopilot_checks(run, monkeypatch):
+    if isinstance(run, Exception):
+        raise run
     r, _ = run
     monkeypatch.setattr(R, "flight_models", _memo_fm)
     monkeypatch.setattr(R, "interpolated_response", _stopper([]))
-    kw = dict(times_s=[0.0, 8.25], method="free-interface", dt_s=0.05, n_modes=2, sensor_z=20.0, bending_damping=0.02)
+    kw = {"times_s": [0.0, 8.25], "method": "free-interface", "dt_s": 0.05, "n_modes": 2, "sensor_z": 20.0,
+          "bending_damping": 0.02}
     a0, a1 = r.autopilots
     with pytest.raises(FlexlvError, match=r"autopilots\[1\] \(t = 8.25 s\)"):  # names the odd one
         time_varying_closed_loop(FLIGHT, autopilots=[a0, dataclasses.replace(a1, filters=a1.filters[:1])], **kw)
