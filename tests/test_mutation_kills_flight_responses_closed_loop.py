@@ -336,8 +336,8 @@ def test_closed_loop_run(run):
         new = np.sin(delta) - delta
         assert change == np.abs(new - nl).max()
         nl = new
-    assert np.array_equal(r.delta, delta) and np.abs(r.delta).max() > 1e-4
-    assert r.iteration_changes[1] < 1e-3 * r.iteration_changes[0]  # a contraction (observed ~1e-6)
+    assert np.array_equal(r.delta, delta) and np.abs(r.delta).max() > 1e-4  # observed 0.018 rad
+    assert r.iteration_changes[1] < 1e-3 * r.iteration_changes[0]  # a contraction (observed ratio 1.6e-4)
     # the reference: frozen at t_ref = 8.25 s, over the same grid and passes
     assert r.t_ref_s == 8.25 and r.reference is not None
     assert r.reference.time.shape == r.time.shape and np.allclose(r.reference.time, r.time, rtol=0, atol=1e-12)
