@@ -101,7 +101,7 @@ def spied():
         run("cmp", compare_with_direct, jet, spacings_s=(0.1, 0.05), trajectory=TRAJ, n_modes=2, ramp_s=0.05)
         run("cmp_hold0", compare_with_direct, jet, spacings_s=(0.1,), windows_s=[(0.0, 0.2)], outputs=["w_tip"],
             trajectory=TRAJ, n_modes=2, hold_s=0, dt_s=0.01, ramp_s=0.0)
-        run("cmp_hold", compare_with_direct, BEAM, spacings_s=(0.1,), windows_s=[(0.1, 0.2)], outputs=["w_tip"],
+        run("cmp_hold", compare_with_direct, BEAM, spacings_s=(0.1,), windows_s=[(6.0, 6.1)], outputs=["w_tip"],
             n_modes=2, hold_s=0.02, dt_s=0.01)
         run("cmp_noend", compare_with_direct, _Beam(end=None), spacings_s=(0.2,), outputs=["w_tip"], n_modes=2,
             dt_s=0.01, trajectory=SimpleNamespace(t=T_LONG[:41], delta=TRAJ.delta[:41]))
@@ -162,7 +162,8 @@ def test_compare_with_direct_against_its_definitions(spied):
 def test_compare_with_direct_hold_window_and_ends(spied):
     """Kills compare_with_direct mutants 7, 9-12, 24, 31, 34, 36-38, 50, 53, 86, 93-97: hold_s 0 -> every step
     (None), a positive hold_s passed on; a window inside the flight kept as given; the default trajectory is the
-    vehicle's ascent from 0 s (delta checked against flexlv.ascent on the same grid); without flight_end_s the
+    vehicle's ascent from 0 s on the dt grid (delta during the pitch-over checked against flexlv.ascent on that
+    grid: an ascent started at the window, or on ascent's own 0.1 s grid, differs); without flight_end_s the
     flight ends with the trajectory."""
     st, interp, direct = spied["cmp_hold0"]
     assert st.windows_s == ((0.0, 0.1), (0.1, 0.2))
@@ -171,11 +172,14 @@ def test_compare_with_direct_hold_window_and_ends(spied):
         U0, _ = thrust_inputs(_Beam().at_time(a), np.interp(d["T"], TRAJ.t, TRAJ.delta))
         np.testing.assert_allclose(d["U"], U0, rtol=1e-12, atol=0)
     st, interp, direct = spied["cmp_hold"]
-    assert st.windows_s == ((0.1, 0.2),) and [c["kw"]["hold_s"] for c in interp] == [0.02]
+    assert st.windows_s == ((6.0, 6.1),) and [c["kw"]["hold_s"] for c in interp] == [0.02]
     (d,) = direct
-    asc = flexlv.ascent(np.linspace(0.0, 0.2, 21), vehicle=BEAM)
-    U0, _ = thrust_inputs(BEAM.at_time(0.1), np.interp(d["T"], asc.t, asc.delta))
-    np.testing.assert_allclose(d["U"], U0 * _ramp(d["T"] - 0.1, responses.DEFAULT_RAMP_S), rtol=1e-9, atol=1e-12)
+    # the beam pitches over from ~5 s: delta != 0 here (0.004 rad); the ascent from 0 s on the dt grid
+    asc = flexlv.ascent(_window_grid(0.0, 6.1, 0.01), vehicle=BEAM)
+    delta = np.interp(d["T"], asc.t, asc.delta)
+    assert np.abs(delta).min() > 1e-3
+    U0, _ = thrust_inputs(BEAM.at_time(6.0), delta)
+    np.testing.assert_allclose(d["U"], U0 * _ramp(d["T"] - 6.0, responses.DEFAULT_RAMP_S), rtol=1e-9, atol=1e-12)
     st, _, _ = spied["cmp_noend"]
     assert st.windows_s == ((0.0, 0.2),)
 
