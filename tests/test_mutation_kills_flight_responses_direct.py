@@ -292,3 +292,11 @@ def test_interpolation_study_plot():
     h = st.plot()
     assert h.figure is h.axes[0].figure and h.figure is not None
     plt.close(h.figure)
+
+
+@pytest.mark.xfail(strict=True, reason="bug: time_varying_flight_response with no window, no trajectory and a "
+                   "vehicle without flight_end_s reads None.t (AttributeError) instead of refusing the window as "
+                   "compare_with_direct does (its `trajectory.t[-1] if trajectory is not None else 0.0`)")
+def test_flight_response_without_flight_end_or_trajectory_is_refused():
+    with pytest.raises(FlexlvError, match="window|trajectory"):
+        time_varying_flight_response(_Beam(end=None), method="fem", outputs=["w_tip"], n_modes=2)
