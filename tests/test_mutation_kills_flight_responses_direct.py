@@ -98,7 +98,7 @@ def spied():
         mp.setattr(responses, "direct_response", fake_direct)
         mp.setattr(responses, "_time", SimpleNamespace(perf_counter=itertools.count().__next__))
         jet = _Beam(end=0.3, jettisons=(0.1,), late_s=0.1)
-        run("cmp", compare_with_direct, jet, spacings_s=(0.1, 0.05), trajectory=TRAJ, n_modes=2, ramp_s=0.05)
+        run("cmp", compare_with_direct, jet, spacings_s=(0.1, 0.05), trajectory=TRAJ, n_modes=2, ramp_s=0.03)
         run("cmp_hold0", compare_with_direct, jet, spacings_s=(0.1,), windows_s=[(0.0, 0.2)], outputs=["w_tip"],
             trajectory=TRAJ, n_modes=2, hold_s=0, dt_s=0.01, ramp_s=0.0)
         run("cmp_hold", compare_with_direct, BEAM, spacings_s=(0.1,), windows_s=[(6.0, 6.1)], outputs=["w_tip"],
@@ -143,7 +143,9 @@ def test_compare_with_direct_against_its_definitions(spied):
         assert T[0] == a and abs(T[-1] - b) < 1e-12 and np.diff(T).max() <= 4e-3 + 1e-12
         assert np.diff(T).min() > 4e-3 * 0.9  # uniform, the step closest to 4 ms
         U0, _ = thrust_inputs(_Beam().at_time(a), np.interp(T, TRAJ.t, TRAJ.delta))
-        np.testing.assert_allclose(d["U"], U0 * _ramp(T - a, 0.05), rtol=1e-12, atol=0)
+        # ramp 0.03 s: 2 a / ramp_s = 6.7 at a = 0.1 s, not a whole number of cos periods (with 0.05 s,
+        # cos(pi (T + a) / ramp_s) was cos(pi (T - a) / ramp_s) to round-off)
+        np.testing.assert_allclose(d["U"], U0 * _ramp(T - a, 0.03), rtol=1e-12, atol=0)
     assert [c["kw"]["hold_s"] for c in interp] == [DEFAULT_HOLD_S] * 4
     assert all(c["kw"]["outside"] == "hold" for c in interp)
     # n_points: spacing 0.1: (0, 0.1 - 1e-6) + (0.1, 0.2, 0.3); spacing 0.05: 3 + 5
