@@ -103,6 +103,8 @@ def spied():
             trajectory=TRAJ, n_modes=2, hold_s=0, dt_s=0.01, ramp_s=0.0)
         run("cmp_hold", compare_with_direct, BEAM, spacings_s=(0.1,), windows_s=[(6.0, 6.1)], outputs=["w_tip"],
             n_modes=2, hold_s=0.02, dt_s=0.01)
+        run("cmp_early", compare_with_direct, BEAM, spacings_s=(0.1,), windows_s=[(0.0, 0.1)], outputs=["w_tip"],
+            n_modes=2, dt_s=0.01)
         run("cmp_noend", compare_with_direct, _Beam(end=None), spacings_s=(0.2,), outputs=["w_tip"], n_modes=2,
             dt_s=0.01, trajectory=SimpleNamespace(t=T_LONG[:41], delta=TRAJ.delta[:41]))
         run("tv", time_varying_flight_response, jet, times_s=[0.05, 0.2], method="fem", outputs="w_tip",
@@ -182,6 +184,8 @@ def test_compare_with_direct_hold_window_and_ends(spied):
     assert np.abs(delta).min() > 1e-3
     U0, _ = thrust_inputs(BEAM.at_time(6.0), delta)
     np.testing.assert_allclose(d["U"], U0 * _ramp(d["T"] - 6.0, responses.DEFAULT_RAMP_S), rtol=1e-9, atol=1e-12)
+    st, _, _ = spied["cmp_early"]  # the default ascent covers a window from 0 s (it starts at 0, not 1 s)
+    assert st.windows_s == ((0.0, 0.1),) and np.isfinite(st.errors).all()
     st, _, _ = spied["cmp_noend"]
     assert st.windows_s == ((0.0, 0.2),)
 
