@@ -25,11 +25,19 @@ import scipy.linalg as sla
 
 import flexlv
 from flexlv import FlexlvError
-from flexlv.loads import (LoadEnvelope, LoadHistory, gimbal_force_convergence, load_envelope, load_label,
-                          mode_convergence, point_force, static_section_loads)
+from flexlv.loads import (
+    LoadEnvelope,
+    LoadHistory,
+    gimbal_force_convergence,
+    load_envelope,
+    load_label,
+    mode_convergence,
+    point_force,
+    static_section_loads,
+)
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
 F_LAT = 1.0e5   # N
 P_MID = -4.0e4  # N, a point force at z = 20 m
@@ -152,7 +160,7 @@ def test_mode_convergence_with_engine_and_point_forces_equals_the_hand_calculati
     assert np.abs(c.reference - M_hand).max() <= 1e-14 * F_LAT * part.length_m
     assert c.errors["mode-acceleration"].max() <= 1e-13     # exact with any modes at Omega = 0; observed 0
     # the caller's reference is used: twice the closed form gives MA errors of 1/2 (up to the rounding to N m)
-    ref2 = [int(round(v)) * 2 for v in M_hand]                # integers: the reference is taken as floats
+    ref2 = [int(np.rint(v)) * 2 for v in M_hand]              # integers: the reference is taken as floats
     c2 = mode_convergence(beam, load, [0, 3], stations=STATIONS, forces=forces, reference=ref2)
     assert c2.reference.dtype == np.float64 and c2.reference.tolist() == [float(v) for v in ref2]
     assert np.allclose(c2.errors["mode-acceleration"], 0.5, rtol=0, atol=2e-6)   # observed 2.4e-7
@@ -239,7 +247,7 @@ def test_static_section_loads_truncated_mode_displacement(beam):
     z = np.array([st[1] for st in STATIONS])
     _, M_hand = _hand(beam.vehicle.part("beam"), [(F_LAT, 0.0)], z)
     scale = F_LAT * 30.0
-    kw = dict(method="mode-displacement", stations=STATIONS, quantities=("M",))
+    kw = {"method": "mode-displacement", "stations": STATIONS, "quantities": ("M",)}
     s2 = static_section_loads(beam, {"main_lat": F_LAT}, n_modes=2, **kw)
     s_all = static_section_loads(beam, {"main_lat": F_LAT}, **kw)
     assert s2.method == "mode-displacement"
