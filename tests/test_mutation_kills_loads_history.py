@@ -104,11 +104,11 @@ def test_select_keeps_the_chosen_rows_and_everything_else(ltm):
             assert getattr(sel, name) == getattr(ltm, name), name
         for name in ("freq_rad", "damp", "modal_force"):
             assert np.array_equal(getattr(sel, name), getattr(ltm, name)), name
-        # a matrix product of fewer rows may round differently (BLAS): round-off tolerance, observed 1e-16
-        assert np.allclose(sel.loads(f, e2, e1, e0), full[rows], rtol=1e-13, atol=1e-13 * np.abs(full).max())
+        # a matrix product of fewer rows may round differently (BLAS): observed 7.7e-18 of the largest load
+        assert np.abs(sel.loads(f, e2, e1, e0) - full[rows]).max() <= 1e-16 * np.abs(full).max()
         qs = ltm.quasi_static([F_LAT])
-        assert np.allclose(sel.quasi_static([F_LAT]), qs[rows], rtol=1e-13, atol=1e-13 * np.abs(qs).max())
-        assert np.allclose(sel.to_statespace().dcgain(), full_ss[rows], rtol=1e-12, atol=0)
+        assert np.abs(sel.quasi_static([F_LAT]) - qs[rows]).max() <= 1e-16 * np.abs(qs).max()
+        assert np.abs(sel.to_statespace().dcgain() - full_ss[rows]).max() <= 1e-15 * np.abs(full_ss).max()  # obs. 0
 
     q, z = np.array(ltm.quantity), ltm.z_m
     check(ltm.select(["V_beam_z22.5", "M_beam_z7p5"]), list(np.flatnonzero(((q == "M") & (z == 7.5))
@@ -144,10 +144,10 @@ def test_selected_quasi_static_loads_equal_the_free_beam_closed_form(beam, ltm):
     for qq, z in zip(sel.quantity, sel.z_m):
         d, a = L - z, F_LAT / (mu * L) + alpha * (z - L / 2)
         want.append(mu * (a * d + alpha * d**2 / 2) if qq == "V" else mu * (a * d**2 / 2 + alpha * d**3 / 3) + rhoI * alpha * d)
-    assert np.abs(got - want).max() <= 1e-12 * F_LAT * L     # observed 1.5e-16 of F L (MA: exact for a constant load)
+    assert np.abs(got - want).max() <= 5e-16 * F_LAT * L     # observed 3.9e-17 of F L (MA: exact for a constant load)
     # two load cases at once (columns): the second twice the first
     two_cases = sel.quasi_static(np.array([[F_LAT, 2 * F_LAT]]))
-    assert np.allclose(two_cases, np.outer(want, [1.0, 2.0]), rtol=0, atol=1e-12 * F_LAT * L)
+    assert np.abs(two_cases - np.outer(want, [1.0, 2.0])).max() <= 1e-15 * F_LAT * L
 
 
 # ------------------------------------------------------------------ LoadTransformation.loads / to_statespace / to_json
@@ -174,7 +174,7 @@ def test_load_system_states_and_name_and_outputs_equal_loads_of_the_same_states(
     eta, eta_dot = x[:2] / ltm.freq_rad[:, None], x[2:]
     y = sys.C @ x + sys.D @ u
     want = ltm.loads(u, _modal_eta_ddot(ltm, u, eta, eta_dot), eta_dot, eta)
-    assert np.abs(y - want).max() <= 1e-12 * np.abs(want).max()   # observed 4e-16
+    assert np.abs(y - want).max() <= 1e-14 * np.abs(want).max()   # observed 8.2e-16
 
 
 def test_transformation_to_json_is_plain_json_of_the_attributes(ltm):
@@ -191,9 +191,10 @@ def test_transformation_to_json_is_plain_json_of_the_attributes(ltm):
 # ------------------------------------------------------------------ LoadHistory methods (a hand-made history)
 @pytest.fixture(scope="module")
 def hist():
-    return LoadHistory(time_s=np.array([0.0, 0.5, 1.0]), labels=("M_a_z0", "V_a_z0", "M_a_z2p5", "M_b_z3"),
-                       quantity=("M", "V", "M", "M"), part=("a", "a", "a", "b"), z_m=np.array([0.0, 0.0, 2.5, 3.0]),
-                       values=np.array([[1.0, -3.0, 2.0], [0.5, 0.2, -0.1], [-1.0, 4.0, -7.0], [0.0, 0.0, 0.0]]),
+    # part "b" second, so that "the first part" is not also the second row's
+    return LoadHistory(time_s=np.array([0.0, 0.5, 1.0]), labels=("M_a_z0", "M_b_z3", "V_a_z0", "M_a_z2p5"),
+                       quantity=("M", "M", "V", "M"), part=("a", "b", "a", "a"), z_m=np.array([0.0, 3.0, 0.0, 2.5]),
+                       values=np.array([[1.0, -3.0, 2.0], [0.0, 0.0, 0.0], [0.5, 0.2, -0.1], [-1.0, 4.0, -7.0]]),
                        method="mode-acceleration")
 
 
@@ -210,8 +211,8 @@ def test_history_peak_signal_diagram_and_json(hist):
     with pytest.raises(FlexlvError, match="no 'M' loads on part 'c'"):
         hist.diagram(part="c")
     assert json.loads(json.dumps(hist.to_json())) == {
-        "method": "mode-acceleration", "time_s": [0.0, 0.5, 1.0], "labels": ["M_a_z0", "V_a_z0", "M_a_z2p5", "M_b_z3"],
-        "values": [[1.0, -3.0, 2.0], [0.5, 0.2, -0.1], [-1.0, 4.0, -7.0], [0.0, 0.0, 0.0]]}
+        "method": "mode-acceleration", "time_s": [0.0, 0.5, 1.0], "labels": ["M_a_z0", "M_b_z3", "V_a_z0", "M_a_z2p5"],
+        "values": [[1.0, -3.0, 2.0], [0.0, 0.0, 0.0], [0.5, 0.2, -0.1], [-1.0, 4.0, -7.0]]}
 
 
 # ------------------------------------------------------------------ load_history from arrays
@@ -227,7 +228,7 @@ def test_history_from_arrays_follows_the_modal_equations(ltm):
     f = np.full((1, n_t), F_LAT)
     want = ltm.loads(f, _modal_eta_ddot(ltm, f, eta, eta_dot), eta_dot, eta)
     h = load_history(ltm, time=[0, 1, 2, 3], forces=np.array([F_LAT]), eta=eta, eta_dot=eta_dot)
-    assert np.allclose(h.values, want, rtol=0, atol=1e-12 * np.abs(want).max())   # observed 0
+    assert np.abs(h.values - want).max() <= 1e-15 * np.abs(want).max()   # observed 0
     assert h.time_s.dtype == np.float64 and h.time_s.tolist() == [0.0, 1.0, 2.0, 3.0]
     assert h.method == ltm.method and h.labels == ltm.labels
     # with eta_ddot given, eta_dot enters only through the damping force vel = acc * 2 zeta omega
@@ -235,8 +236,8 @@ def test_history_from_arrays_follows_the_modal_equations(ltm):
     e2, e1 = rng.normal(size=(2, n_t)) * 1e2, rng.normal(size=(2, n_t)) * 10
     want2 = ltm.loads(f, e2, e1, eta)
     h2 = load_history(ltm, time=[0, 1, 2, 3], forces=f, eta=eta, eta_dot=e1, eta_ddot=e2)
-    assert np.allclose(h2.values, want2, rtol=0, atol=1e-12 * np.abs(want2).max())
-    assert np.abs(want2 - ltm.loads(f, e2, None, eta)).max() > 1e-2 * np.abs(want2).max()   # eta_dot matters
+    assert np.abs(h2.values - want2).max() <= 1e-15 * np.abs(want2).max()   # observed 0
+    assert np.abs(want2 - ltm.loads(f, e2, None, eta)).max() > 1e-2 * np.abs(want2).max()   # eta_dot matters: 18 %
 
 
 def test_history_bad_input_names_the_field(ltm):
@@ -261,7 +262,7 @@ def test_history_of_a_response_reads_the_named_states(ltm):
     U = F_LAT * np.sin(np.arange(6.0))[None, :]
     resp, r = _states_response(ltm, T, U)
     h = load_history(ltm, resp)
-    assert np.abs(h.values - r.outputs).max() <= 1e-9 * np.abs(r.outputs).max()   # observed 3e-16
+    assert np.abs(h.values - r.outputs).max() <= 3e-15 * np.abs(r.outputs).max()   # observed 2.9e-16
     assert h.time_s.dtype == np.float64
     dotted, _ = _states_response(ltm, T, U, labels=[f"plant.{s}" for s in ltm.to_statespace().state_labels])
     assert np.array_equal(load_history(ltm, dotted).values, h.values)
@@ -331,4 +332,4 @@ def test_section_loads_passes_every_argument_on(two):
     resp, r = _states_response(ltm_s, T, f)
     got_s = section_loads(two, resp, stations=st, n_modes=2, inputs=["S1_lat"], damping=0.1)
     assert got_s.labels == ("M_stage1_z10", "V_stage1_z10", "M_stage2_z24", "V_stage2_z24")
-    assert np.abs(got_s.values - r.outputs).max() <= 1e-9 * np.abs(r.outputs).max()   # observed 4e-16
+    assert np.abs(got_s.values - r.outputs).max() <= 2e-15 * np.abs(r.outputs).max()   # observed 2.0e-16
