@@ -319,7 +319,7 @@ def test_section_loads_passes_every_argument_on(two):
     T = np.arange(n_t) * 0.1
     f = rng.normal(size=(1, n_t)) * F_LAT
     e0, e1, e2 = (rng.normal(size=(2, n_t)) for _ in range(3))
-    kw = dict(method="mode-displacement", n_modes=2, quantities=("N", "M"), inputs=["S1_ax"], damping=0.1)
+    kw = {"method": "mode-displacement", "n_modes": 2, "quantities": ("N", "M"), "inputs": ["S1_ax"], "damping": 0.1}
     ltm = load_transformation(two, parts="stage2", **kw)
     want = load_history(ltm, time=T, forces=f, eta=e0, eta_dot=e1, eta_ddot=e2)
     got = section_loads(two, parts="stage2", time=T, input_forces=f, eta=e0, eta_dot=e1, eta_ddot=e2, **kw)
