@@ -333,3 +333,11 @@ def test_section_loads_passes_every_argument_on(two):
     got_s = section_loads(two, resp, stations=st, n_modes=2, inputs=["S1_lat"], damping=0.1)
     assert got_s.labels == ("M_stage1_z10", "V_stage1_z10", "M_stage2_z24", "V_stage2_z24")
     assert np.abs(got_s.values - r.outputs).max() <= 2e-15 * np.abs(r.outputs).max()   # observed 2.0e-16
+
+
+@pytest.mark.xfail(strict=True, raises=IndexError,
+                   reason="bug: LoadHistory.diagram(sample=...) out of range raises a bare IndexError, not FlexlvError")
+def test_history_diagram_sample_out_of_range_names_the_field(hist):
+    """Our bad-input standard: a sample index beyond the history (3 samples here) is a FlexlvError naming 'sample'."""
+    with pytest.raises(FlexlvError, match="sample"):
+        hist.diagram("M", "a", 3)
