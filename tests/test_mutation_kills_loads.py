@@ -137,18 +137,54 @@ def test_a_one_element_part_with_a_bottom_mass():
     assert np.abs(V - Vh).max() <= 1e-13 and np.abs(M - Mh).max() <= 1e-13
 
 
+def _first_at_distance(z_node, d, toward):
+    """The float z with |z - z_node| == d exactly (stepping one ulp at a time from z_node + d), or None."""
+    z = z_node + d
+    for _ in range(64):
+        if abs(z - z_node) == d:
+            return z
+        z = np.nextafter(z, toward) if abs(z - z_node) > d else np.nextafter(z, -toward)
+    return None
+
+
+def test_light_masses_within_the_node_tolerance_belong_to_the_lower_side():
+    """_element_matrices / _bottom_node_mass: a mass within NODE_TOL * L of a node (here up to exactly that
+    distance) is on the node: below the cut there (the module's convention), part of the bottom node's mass.
+
+    Light masses (1 g), so that the element mass split's check passes despite bug 1 (a heavy mass there
+    raises the internal error: see the xfail test below); a side error moves m a = 1e-3 kg * ~5e-4 m/s^2.
+    """
+    tol = 1e-9 * 10.0
+    z_tol = _first_at_distance(5.0, tol, 10.0)
+    z_btm = _first_at_distance(0.0, tol, 10.0)
+    lumped = [(2.5 + 0.5 * tol, 1e-3, 0.0), (3.75 - 0.5 * tol, 1e-3, 0.0), (0.5 * tol, 1e-3, 0.0)]
+    lumped += [(z, 1e-3, 0.0) for z in (z_tol, z_btm) if z is not None]
+    fem = flexlv.fem_model(_vehicle(lumped, ()))
+    z, V, M = _diagrams(fem, n_modes=0)
+    Vh, Mh = _hand(lumped, (), 0.0, 10.0, z, on_node_tol=tol)
+    # observed ~1e-16; the rigid-body motion of the hand uses the masses' own z (a 1e-8 m shift: 1e-17)
+    assert np.abs(V - Vh).max() <= 1e-13 and np.abs(M - Mh).max() <= 1e-12
+
+
+@pytest.mark.xfail(strict=True, reason="bug: a heavy lumped mass within NODE_TOL * L of a node (not on it) "
+                                       "raises 'internal: the element mass split ... does not sum'")
+def test_heavy_mass_within_the_node_tolerance():
+    tol = 1e-9 * 10.0
+    lumped = [(6.25 + 0.5 * tol, 500.0, 40.0)]
+    fem = flexlv.fem_model(_vehicle(lumped, ()))
+    z, V, M = _diagrams(fem, n_modes=0)
+    Vh, Mh = _hand(lumped, (), 0.0, 10.0, z, on_node_tol=tol)
+    assert np.abs(V - Vh).max() <= 1e-7 and np.abs(M - Mh).max() <= 1e-6   # the mass moved by 5e-9 m
+
+
 def test_stations_within_the_node_tolerance_and_the_nearest_nodes_in_the_message(loaded):
     """_node_of: a station within NODE_TOL * L of a node is that node; off it the message names the two nodes."""
     tol = 1e-9 * 10.0
     ltm = load_transformation(loaded, stations=[("b", 2.5 + 0.5 * tol), ("b", 3.75 - 0.9 * tol)], inputs=["e_lat"])
     assert ltm.labels == ("M_b_z2p5", "V_b_z2p5", "M_b_z3p75", "V_b_z3p75")
     # exactly at the tolerance (found by stepping one ulp at a time): still the node (<=, as in Part.contains)
-    z_m = 5.0 + tol
-    while abs(5.0 - z_m) > tol:
-        z_m = np.nextafter(z_m, 0.0)
-    while abs(5.0 - z_m) < tol:
-        z_m = np.nextafter(z_m, 10.0)
-    if abs(5.0 - z_m) == tol:
+    z_m = _first_at_distance(5.0, tol, 10.0)
+    if z_m is not None:
         assert load_transformation(loaded, stations=[("b", z_m)], inputs=["e_lat"]).labels[0] == "M_b_z5"
     with pytest.raises(FlexlvError, match=r"nearest: 5, 6\.25 m"):
         load_transformation(loaded, stations=[("b", 5.5)], inputs=["e_lat"])
@@ -331,3 +367,16 @@ def test_mode_acceleration_has_no_displacement_term(pair):
     for route in ("force-summation", "element-stiffness"):
         ltm = load_transformation(pair, inputs=["c_lat"], n_modes=4, route=route, quantities=("M", "V", "N"))
         assert np.all(ltm.disp == 0.0) and ltm.disp.shape == (ltm.n_loads, 4)
+
+
+def test_rigid_modes_of_the_eigen_solution_when_the_model_gives_none(monkeypatch):
+    """_rigid_modes' fallback: a model without rigid_body_modes() uses its eigen-solution's rigid modes.
+
+    Same hand diagram (the rigid modes span the same space) to 6e-14 of F (the eigen-solution's rigid
+    vectors carry a little more round-off than the projected ones).
+    """
+    fem = flexlv.fem_model(_vehicle(LUMPED, DIST))
+    monkeypatch.setattr(type(fem), "rigid_body_modes", lambda self: None)
+    z, V, M = _diagrams(fem, n_modes=0)
+    Vh, Mh = _hand(LUMPED, DIST, 0.0, 10.0, z)
+    assert np.abs(V - Vh).max() <= 5e-13 and np.abs(M - Mh).max() <= 3e-12   # observed 5.9e-14, 3.2e-13
