@@ -75,9 +75,10 @@ def _hand(lumped, dist, z_b, length, zs, F=1.0, z_F=None, on_node_tol=0.0):
     return np.array(V), np.array(M)
 
 
-# masses on the bottom node (two: they add), between nodes, on an interior node, on the top node;
+# masses on the bottom node (two: they add), between nodes, on an interior node, in the last element, on the top node;
 # tanks with ends inside elements and one from the bottom node; elements 1.25 m long (not 1)
-LUMPED = [(0.0, 800.0, 20.0), (0.0, 150.0, 5.0), (3.4, 400.0, 30.0), (6.25, 500.0, 40.0), (10.0, 300.0, 10.0)]
+LUMPED = [(0.0, 800.0, 20.0), (0.0, 150.0, 5.0), (3.4, 400.0, 30.0), (6.25, 500.0, 40.0), (9.6, 120.0, 3.0),
+          (10.0, 300.0, 10.0)]
 DIST = [(2.5, 7.3, 300.0), (0.0, 1.25, 200.0), (8.0, 9.1, 120.0)]
 
 
@@ -168,9 +169,14 @@ def test_light_masses_within_the_node_tolerance_belong_to_the_lower_side():
 
 @pytest.mark.xfail(strict=True, reason="bug: a heavy lumped mass within NODE_TOL * L of a node (not on it) "
                                        "raises 'internal: the element mass split ... does not sum'")
-def test_heavy_mass_within_the_node_tolerance():
+@pytest.mark.parametrize("z_node", [6.25, 0.0])
+def test_heavy_mass_within_the_node_tolerance(z_node):
+    """Bug 1: the loads should be the hand diagram with the mass on the node's lower side (or on the bottom node).
+
+    A mutant that disables the mass-split check (NaN in the bottom-node mass, a threshold of max|M|) XPASSes it.
+    """
     tol = 1e-9 * 10.0
-    lumped = [(6.25 + 0.5 * tol, 500.0, 40.0)]
+    lumped = [(z_node + 0.5 * tol, 500.0, 40.0)]
     fem = flexlv.fem_model(_vehicle(lumped, ()))
     z, V, M = _diagrams(fem, n_modes=0)
     Vh, Mh = _hand(lumped, (), 0.0, 10.0, z, on_node_tol=tol)
