@@ -188,10 +188,8 @@ def test_stations_within_the_node_tolerance_and_the_nearest_nodes_in_the_message
     tol = 1e-9 * 10.0
     ltm = load_transformation(loaded, stations=[("b", 2.5 + 0.5 * tol), ("b", 3.75 - 0.9 * tol)], inputs=["e_lat"])
     assert ltm.labels == ("M_b_z2p5", "V_b_z2p5", "M_b_z3p75", "V_b_z3p75")
-    # exactly at the tolerance (found by stepping one ulp at a time): still the node (<=, as in Part.contains)
-    z_m = _first_at_distance(5.0, tol, 10.0)
-    if z_m is not None:
-        assert load_transformation(loaded, stations=[("b", z_m)], inputs=["e_lat"]).labels[0] == "M_b_z5"
+    # exactly at the tolerance from the bottom node (z = tol itself): still the node (an inclusive bound)
+    assert load_transformation(loaded, stations=[("b", tol)], inputs=["e_lat"]).labels[0] == "M_b_z0"
     with pytest.raises(FlexlvError, match=r"nearest: 5, 6\.25 m"):
         load_transformation(loaded, stations=[("b", 5.5)], inputs=["e_lat"])
     with pytest.raises(FlexlvError, match=r"nearest: 0, 1\.25 m"):
@@ -386,3 +384,11 @@ def test_rigid_modes_of_the_eigen_solution_when_the_model_gives_none(monkeypatch
     z, V, M = _diagrams(fem, n_modes=0)
     Vh, Mh = _hand(LUMPED, DIST, 0.0, 10.0, z)
     assert np.abs(V - Vh).max() <= 5e-13 and np.abs(M - Mh).max() <= 3e-12   # observed 5.9e-14, 3.2e-13
+
+
+@pytest.mark.xfail(strict=True, reason="bug: with n_modes=0 a damping sequence of the wrong length is not checked")
+def test_damping_of_the_wrong_length_with_no_modes_names_the_field(pair):
+    """load_transformation skips modal_damping_coefficients when no elastic mode is kept, so damping=[...]
+    of any length passes silently with n_modes=0 (with n_modes=3 and two ratios it raises)."""
+    with pytest.raises(FlexlvError, match="damping"):
+        load_transformation(pair, inputs=["c_lat"], n_modes=0, damping=[0.02, 0.03])
