@@ -16,7 +16,13 @@ import scipy.sparse as sp
 import flexlv
 from flexlv import FlexlvError
 from flexlv import loads as L
-from flexlv.loads import line_force, load_label, load_transformation, point_force, static_section_loads
+from flexlv.loads import (
+    line_force,
+    load_label,
+    load_transformation,
+    point_force,
+    static_section_loads,
+)
 
 E, A, I, RHO = 70e9, 0.05, 0.02, 2700.0
 
@@ -27,9 +33,9 @@ def _vehicle(lumped=(), dist=(), length=10.0, n_el=8, z_b=0.0):
         "parts": [{"name": "b", "length_m": length, "n_elements": n_el, "E_Pa": E, "A_m2": A, "I_m4": I,
                    "density_kg_m3": RHO, "z_bottom_m": z_b}],
         "engines": [{"name": "e", "part": "b", "z_m": z_b, "thrust_N": 1e5}],
-        "lumped_masses": [dict(name=f"m{i}", part="b", z_m=z, mass_kg=m, pitch_inertia_kg_m2=J)
+        "lumped_masses": [{"name": f"m{i}", "part": "b", "z_m": z, "mass_kg": m, "pitch_inertia_kg_m2": J}
                           for i, (z, m, J) in enumerate(lumped)],
-        "distributed_masses": [dict(name=f"d{i}", part="b", z_from_m=a, z_to_m=b, mass_per_length_kg_m=mu)
+        "distributed_masses": [{"name": f"d{i}", "part": "b", "z_from_m": a, "z_to_m": b, "mass_per_length_kg_m": mu}
                                for i, (a, b, mu) in enumerate(dist)]})
 
 
@@ -93,8 +99,8 @@ def _diagrams(model, part="b", **kw):
     return ltm.z_m[0::2], qs[1::2], qs[0::2]
 
 
-@pytest.mark.parametrize("kw", [dict(n_modes=0), dict(n_modes=0, route="element-stiffness"),
-                                dict(method="mode-displacement")])
+@pytest.mark.parametrize("kw", [{"n_modes": 0}, {"n_modes": 0, "route": "element-stiffness"},
+                                {"method": "mode-displacement"}])
 def test_added_masses_give_the_hand_diagram(loaded, kw):
     """_element_matrices (mass split, lumped-mass side of a cut, partial tanks), _rigid_modes, routes.
 
@@ -199,16 +205,16 @@ def test_stations_within_the_node_tolerance_and_the_nearest_nodes_in_the_message
 # ------------------------------------------------------------------ two parts, two hinges
 def _pair():
     """A core (10 m, 5 elements) and a booster (z 2-8 m, 3 elements) hinged at both ends: axially indeterminate."""
-    part = dict(E_Pa=E, A_m2=A, I_m4=I, density_kg_m3=RHO)
+    part = {"E_Pa": E, "A_m2": A, "I_m4": I, "density_kg_m3": RHO}
     return flexlv.Vehicle.from_dict({
         "parts": [dict(name="core", length_m=10.0, n_elements=5, **part),
                   dict(name="boost", length_m=6.0, n_elements=3, z_bottom_m=2.0, **part)],
-        "joints": [dict(parts=["boost", "core"], z_m=2.0, type="hinge"),
-                   dict(parts=["boost", "core"], z_m=8.0, type="hinge")],
-        "engines": [dict(name="c", part="core", z_m=0.0, thrust_N=2e5),
-                    dict(name="s", part="boost", z_m=2.0, thrust_N=1e5)],
-        "lumped_masses": [dict(name="bm", part="boost", z_m=2.0, mass_kg=300.0, pitch_inertia_kg_m2=2.0),
-                          dict(name="cm", part="core", z_m=4.0, mass_kg=100.0)]})
+        "joints": [{"parts": ["boost", "core"], "z_m": 2.0, "type": "hinge"},
+                   {"parts": ["boost", "core"], "z_m": 8.0, "type": "hinge"}],
+        "engines": [{"name": "c", "part": "core", "z_m": 0.0, "thrust_N": 2e5},
+                    {"name": "s", "part": "boost", "z_m": 2.0, "thrust_N": 1e5}],
+        "lumped_masses": [{"name": "bm", "part": "boost", "z_m": 2.0, "mass_kg": 300.0, "pitch_inertia_kg_m2": 2.0},
+                          {"name": "cm", "part": "core", "z_m": 4.0, "mass_kg": 100.0}]})
 
 
 @pytest.fixture(scope="module")
@@ -222,7 +228,7 @@ def test_joint_forces_of_an_indeterminate_pair_equal_the_element_stiffness_route
     The two hinges share the axial load in proportion to the stiffnesses: only the part equations
     (K u + M a - f) give it, so a sign error there shows in N.  Observed difference 1e-12 of the peak.
     """
-    kw = dict(quantities=("M", "V", "N"), inputs=["c_lat", "c_ax", "s_lat", "s_ax"], n_modes=0)
+    kw = {"quantities": ("M", "V", "N"), "inputs": ["c_lat", "c_ax", "s_lat", "s_ax"], "n_modes": 0}
     fs = load_transformation(pair, **kw)
     st = load_transformation(pair, route="element-stiffness", **kw)
     assert np.abs(fs.F - st.F).max() <= 1e-9 * np.abs(st.F).max()
@@ -311,7 +317,7 @@ def test_line_force_sums_and_scalings(pair):
     with pytest.raises(TypeError):
         f1 + f1.vector
     # the section loads of the sum are the sum of the section loads
-    kw = dict(n_modes=0, quantities=("M", "V", "N"))
+    kw = {"n_modes": 0, "quantities": ("M", "V", "N")}
     ltm = load_transformation(pair, forces={"a": f1, "b": f2, "c": f3, "s": s, "g": g}, **kw)
     F = ltm.F
     assert np.abs(F[:, 3] - F[:, 0] - F[:, 1] - F[:, 2]).max() <= 1e-12 * np.abs(F[:, 3]).max()
