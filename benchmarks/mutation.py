@@ -240,8 +240,10 @@ def recheck(work: Path, mutants: list[str], tests: list[str], max_children: int,
     shutil.copytree(ROOT / "tests", mutated / "tests", ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     shutil.copy2(ROOT / "conftest.py", mutated / "conftest.py")
     todo = [m for m in mutants if m not in killed]
+    # --tb=line: pytest renders a traceback through the mutated module (every mutant inline) in ~4 s, most of a
+    # kill's time; the verdict needs only the FAILED line of the summary (measured: 7.4 s -> 3.8 s per kill, loads)
     cmd = ["nice", "-n", "19", sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:xdist", "-p", "no:cacheprovider",
-           "-o", "addopts=", "--timeout=300", *tests]
+           "-o", "addopts=", "--timeout=300", "--tb=line", *tests]
 
     def run(mutant: str) -> tuple[str, str | None]:
         env = child_env(MUTANT_UNDER_TEST=mutant)
