@@ -109,10 +109,9 @@ def test_phase_spans_of_the_flight_and_its_windows():
         phase_spans(SimpleNamespace())
 
 
-@pytest.mark.xfail(strict=True, reason="bug: a window ending at a jettison keeps the post-jettison model at its end "
-                                       "(b_model = b, not b - JETTISON_PRE_S as documented)")
 @_short_errors
 def test_phase_spans_window_ending_at_the_jettison_ends_before_it():
+    """A bug the triage found (b_model was the jettison instant itself), fixed; failed on the old code."""
     # at the jettison instant the jettisoned parts are gone (paper_flight: 3 parts before, 1 at t_j)
     assert len(FLIGHT.at_time(JET).parts) < len(FLIGHT.at_time(B_MODEL).parts)
     assert phase_spans(FLIGHT, 0.0, JET) == [(0.0, JET, B_MODEL)]

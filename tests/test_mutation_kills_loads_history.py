@@ -335,9 +335,12 @@ def test_section_loads_passes_every_argument_on(two):
     assert np.abs(got_s.values - r.outputs).max() <= 2e-15 * np.abs(r.outputs).max()   # observed 2.0e-16
 
 
-@pytest.mark.xfail(strict=True, raises=IndexError,
-                   reason="bug: LoadHistory.diagram(sample=...) out of range raises a bare IndexError, not FlexlvError")
 def test_history_diagram_sample_out_of_range_names_the_field(hist):
-    """Our bad-input standard: a sample index beyond the history (3 samples here) is a FlexlvError naming 'sample'."""
-    with pytest.raises(FlexlvError, match="sample"):
-        hist.diagram("M", "a", 3)
+    """Our bad-input standard: a sample index beyond the history (3 samples here) is a FlexlvError naming 'sample'.
+
+    A bug the triage found (numpy's bare IndexError), fixed; this test failed on the old code.
+    """
+    for bad in (3, -4, 1.0, True):
+        with pytest.raises(FlexlvError, match="sample"):
+            hist.diagram("M", "a", bad)
+    assert np.array_equal(hist.diagram("M", "a", -3)[1], hist.diagram("M", "a", 0)[1])

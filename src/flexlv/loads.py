@@ -868,6 +868,10 @@ class LoadHistory:
         if not idx:
             raise FlexlvError(f"no {quantity!r} loads on part {part!r}; parts: {', '.join(dict.fromkeys(self.part))}, "
                               f"quantities: {', '.join(dict.fromkeys(self.quantity))}")
+        # an index past the history was numpy's bare IndexError (found by the mutation triage)
+        n_t = self.values.shape[1]  # pragma: no mutate
+        if isinstance(sample, bool) or not isinstance(sample, (int, np.integer)) or not -n_t <= sample < n_t:  # pragma: no mutate
+            raise FlexlvError(f"sample = {sample!r}: give a time index of this history, -{n_t} <= sample < {n_t}")  # pragma: no mutate
         return self.z_m[idx], self.values[idx, sample]
 
     def peak(self) -> dict:

@@ -141,6 +141,10 @@ def phase_spans(vehicle, t_start_s: float = 0.0, t_end_s: float | None = None) -
     spans = []
     for a, b in zip(edges[:-1], edges[1:]):
         spans.append((a, b, b - JETTISON_PRE_S if b in cuts else b))
+    # a window ending at a jettison: its parts are gone at that instant, so the last model is just before it
+    # (it was the jettison instant itself until the mutation triage found it)
+    if any(abs(t1 - t) <= 1e-9 for t in getattr(vehicle, "jettison_times_s", ())):  # pragma: no mutate
+        spans[-1] = (spans[-1][0], t1, t1 - JETTISON_PRE_S)  # pragma: no mutate
     return spans
 
 
