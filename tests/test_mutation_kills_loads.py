@@ -293,10 +293,12 @@ def test_line_force_bad_stretch_and_values_name_the_field(loaded):
         line_force(loaded, "b", 1.0, 3.0, component="theta")
 
 
-@pytest.mark.xfail(strict=True, reason="bug: three values of force_per_length_N_m raise numpy's ValueError")
 def test_line_force_three_values_name_the_field(loaded):
-    with pytest.raises(FlexlvError, match="force_per_length_N_m"):
-        line_force(loaded, "b", 1.0, 3.0, (1.0, 2.0, 3.0))
+    """A bug the triage found (numpy's broadcast ValueError, a traceback), fixed; this test failed on the old code."""
+    for bad in ((1.0, 2.0, 3.0), [[1.0, 2.0]], np.ones((2, 1))):
+        with pytest.raises(FlexlvError, match="force_per_length_N_m"):
+            line_force(loaded, "b", 1.0, 3.0, bad)
+    assert np.array_equal(line_force(loaded, "b", 1.0, 3.0, [2.0]).vector, line_force(loaded, "b", 1.0, 3.0, 2.0).vector)
 
 
 def test_line_force_sums_and_scalings(pair):

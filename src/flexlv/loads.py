@@ -341,6 +341,10 @@ def line_force(model: StructuralModel, part: str, z_from_m: float, z_to_m: float
     if not (p.contains(z0) and p.contains(z1) and z0 < z1):
         raise FlexlvError(f"line_force stretch [{z0:g}, {z1:g}] m must be increasing and inside part {part!r} "
                           f"[{p.z_bottom_m:g}, {p.z_top_m:g}] m")
+    # other shapes were numpy's broadcast ValueError, a traceback (found by the mutation triage)
+    if np.ndim(force_per_length_N_m) and np.shape(force_per_length_N_m) not in ((1,), (2,)):  # pragma: no mutate
+        raise FlexlvError(f"force_per_length_N_m must be a finite number or two (N/m), "  # pragma: no mutate
+                          f"got {force_per_length_N_m!r}")  # pragma: no mutate
     q = np.broadcast_to(np.asarray(force_per_length_N_m, dtype=float), (2,)) if np.ndim(force_per_length_N_m) \
         else np.array([float(force_per_length_N_m)] * 2)
     if q.shape != (2,) or not np.all(np.isfinite(q)):
