@@ -115,6 +115,11 @@ def test_phase_spans_window_ending_at_the_jettison_ends_before_it():
     # at the jettison instant the jettisoned parts are gone (paper_flight: 3 parts before, 1 at t_j)
     assert len(FLIGHT.at_time(JET).parts) < len(FLIGHT.at_time(B_MODEL).parts)
     assert phase_spans(FLIGHT, 0.0, JET) == [(0.0, JET, B_MODEL)]
+    # a hair after the jettison it is a cut: the short last phase keeps the post-jettison model at its end, never
+    # one before its own start (the fix's first form, with a 1e-9 s tolerance, gave t1 - 1e-6 there)
+    t1 = JET + 5e-10
+    assert phase_spans(FLIGHT, 0.0, t1) == [(0.0, JET, B_MODEL), (JET, t1, t1)]
+    assert phase_spans(FLIGHT, 0.0, JET - 5e-10)[-1][2] == JET - 5e-10  # before the jettison: the vehicle is whole
 
 
 # ------------------------------------------------------------------ phase_frozen_times

@@ -344,3 +344,4 @@ def test_history_diagram_sample_out_of_range_names_the_field(hist):
         with pytest.raises(FlexlvError, match="sample"):
             hist.diagram("M", "a", bad)
     assert np.array_equal(hist.diagram("M", "a", -3)[1], hist.diagram("M", "a", 0)[1])
+    assert np.array_equal(hist.diagram("M", "a", np.int64(1))[1], hist.diagram("M", "a", 1)[1])  # numpy ints index

@@ -41,7 +41,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from .damping import modal_damping_coefficients
-from .errors import FlexlvError
+from .errors import FlexlvError, check_int_range
 from .fem.component import BeamComponent
 from .fem.element import (DOFS_PER_NODE, frame_element, line_mass_matrices, point_mass_matrix,
                           rigid_body_shapes)
@@ -874,8 +874,8 @@ class LoadHistory:
                               f"quantities: {', '.join(dict.fromkeys(self.quantity))}")
         # an index past the history was numpy's bare IndexError (found by the mutation triage)
         n_t = self.values.shape[1]  # pragma: no mutate
-        if isinstance(sample, bool) or not isinstance(sample, (int, np.integer)) or not -n_t <= sample < n_t:  # pragma: no mutate
-            raise FlexlvError(f"sample = {sample!r}: give a time index of this history, -{n_t} <= sample < {n_t}")  # pragma: no mutate
+        check_int_range(int(sample) if isinstance(sample, np.integer) else sample, "sample", -n_t, n_t - 1,  # pragma: no mutate
+                        "the history's last time index")  # pragma: no mutate
         return self.z_m[idx], self.values[idx, sample]
 
     def peak(self) -> dict:

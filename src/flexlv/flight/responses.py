@@ -142,8 +142,9 @@ def phase_spans(vehicle, t_start_s: float = 0.0, t_end_s: float | None = None) -
     for a, b in zip(edges[:-1], edges[1:]):
         spans.append((a, b, b - JETTISON_PRE_S if b in cuts else b))
     # a window ending at a jettison: its parts are gone at that instant, so the last model is just before it
-    # (it was the jettison instant itself until the mutation triage found it)
-    if any(abs(t1 - t) <= 1e-9 for t in getattr(vehicle, "jettison_times_s", ())):  # pragma: no mutate
+    # (it was the jettison instant itself until the mutation triage found it).  Exact, as the cuts above: a jettison
+    # a hair before t1 is a cut, and one a hair after leaves the vehicle at t1 whole
+    if t1 in getattr(vehicle, "jettison_times_s", ()):  # pragma: no mutate
         spans[-1] = (spans[-1][0], t1, t1 - JETTISON_PRE_S)  # pragma: no mutate
     return spans
 
